@@ -1,0 +1,44 @@
+//! # apf-pddl: the PDDL toolkit at the hub of apf
+//!
+//! Reading and writing PDDL as planners expect it: a pest grammar and parser into a typed,
+//! serde-serializable [`ast`] with source spans; a semantic [`check`]er whose diagnostics name the
+//! file, line and column and say what was expected; and a canonical [`print`]er whose output parses
+//! back to the same AST. This crate knows nothing of scenes or images.
+//!
+//! Data flows one way: text → [`parse`] → [`check`] → (grounding and search, later layers).
+//!
+//! ```
+//! use apf_pddl::{check_domain, check_problem, parse_domain, parse_problem, print_problem};
+//!
+//! let domain = parse_domain(
+//!     "(define (domain lights) (:requirements :strips)
+//!        (:predicates (on ?l))
+//!        (:action switch-on :parameters (?l) :precondition (not (on ?l)) :effect (on ?l)))",
+//! ).unwrap();
+//! let problem = parse_problem(
+//!     "(define (problem one) (:domain lights) (:objects lamp) (:init) (:goal (on lamp)))",
+//! ).unwrap();
+//!
+//! // `not` in a precondition needs :negative-preconditions: a warning, as Fast Downward tolerates.
+//! let domain_report = check_domain(&domain);
+//! assert!(domain_report.iter().all(|d| !d.is_error()));
+//! assert_eq!(domain_report.len(), 1);
+//! assert!(check_problem(&domain, &problem).is_empty());
+//!
+//! // What we print parses back to the same tree.
+//! assert_eq!(parse_problem(&print_problem(&problem)).unwrap(), problem);
+//! ```
+
+pub mod ast;
+pub mod check;
+pub mod diagnostic;
+pub mod parse;
+pub mod print;
+pub mod requirement;
+
+pub use ast::{Domain, PddlFile, Problem};
+pub use check::{check_domain, check_problem};
+pub use diagnostic::{Diagnostic, DiagnosticKind, Location, Severity, SourceFile};
+pub use parse::{parse, parse_domain, parse_problem};
+pub use print::{print_domain, print_file, print_problem};
+pub use requirement::Requirement;
