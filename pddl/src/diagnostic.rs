@@ -147,6 +147,9 @@ pub enum DiagnosticKind {
     /// A derived predicate whose head also appears in an action effect.
     #[error("derived predicate `{0}` is changed by an action effect")]
     DerivedInEffect(String),
+    /// A derived predicate listed among the initial facts.
+    #[error("derived predicate `{0}` is listed in `:init`")]
+    DerivedInInit(String),
     /// A number PDDL cannot hold (overflow to infinity).
     #[error("number `{0}` is out of range")]
     NumberOutOfRange(String),

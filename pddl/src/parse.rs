@@ -115,6 +115,16 @@ fn scan_structure(text: &str) -> Result<()> {
                     ));
                 }
             }
+            b':' if index == 0
+                || bytes[index - 1] == b'('
+                || bytes[index - 1].is_ascii_whitespace() =>
+            {
+                let keyword_end = bytes[index + 1..]
+                    .iter()
+                    .position(|b| !(b.is_ascii_alphanumeric() || *b == b'-' || *b == b'_'))
+                    .map_or(bytes.len(), |length| index + 1 + length);
+                check_keyword_depth(text, index, keyword_end, &open)?;
+            }
             byte if !byte.is_ascii_whitespace() => {}
             _ => {
                 index += 1;
@@ -146,6 +156,51 @@ fn scan_structure(text: &str) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// A section keyword sits at a fixed depth: `(:action` opens depth 2 inside `(define`, and
+/// `:parameters`/`:precondition`/`:effect` sit at depth 2 inside the action. Found deeper, the
+/// parenthesis opened at that depth was never closed; naming it beats "unclosed `(define`".
+fn check_keyword_depth(text: &str, start: usize, end: usize, open: &[usize]) -> Result<()> {
+    const SECTIONS: &[&str] = &[
+        "requirements",
+        "types",
+        "constants",
+        "predicates",
+        "functions",
+        "derived",
+        "action",
+        "domain",
+        "objects",
+        "init",
+        "goal",
+        "metric",
+    ];
+    const ACTION_PARTS: &[&str] = &["parameters", "precondition", "effect"];
+    let keyword = text[start + 1..end].to_ascii_lowercase();
+    let opens_section = start > 0 && text.as_bytes()[start - 1] == b'(';
+    // Depth counted without the section's own parenthesis.
+    let depth = open.len() - usize::from(opens_section);
+    let expected = if opens_section && SECTIONS.contains(&keyword.as_str()) {
+        1
+    } else if !opens_section && ACTION_PARTS.contains(&keyword.as_str()) {
+        2
+    } else {
+        return Ok(());
+    };
+    if depth <= expected {
+        return Ok(());
+    }
+    let culprit = open[expected];
+    Err(Diagnostic::error(
+        DiagnosticKind::UnclosedParenthesis,
+        Span::new(culprit, culprit + 1),
+        format!("this `(` is not closed before `:{keyword}`"),
+    )
+    .with_related(
+        Span::new(start, end),
+        format!("`:{keyword}` cannot appear inside it"),
+    ))
 }
 
 fn syntax_error(text: &str, error: pest::error::Error<Rule>) -> Diagnostic {

@@ -1,0 +1,166 @@
+//! `apf check FILE...`: parse and check domains and problems, print `ok` or the diagnostics.
+
+use super::diagnostics::render;
+use super::exit;
+use apf_pddl::{check_domain, check_problem, parse, Diagnostic, Domain, PddlFile, SourceFile};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A file read and parsed, or the reason it could not be.
+struct Loaded {
+    source: SourceFile,
+    parsed: Result<PddlFile, Diagnostic>,
+}
+
+fn load(path: &Path) -> Result<Loaded, String> {
+    let bytes =
+        std::fs::read(path).map_err(|error| format!("{}: cannot read: {error}", path.display()))?;
+    let name = path.display().to_string();
+    Ok(match SourceFile::from_bytes(name, bytes) {
+        Ok(source) => {
+            let parsed = parse(&source.text);
+            Loaded { source, parsed }
+        }
+        Err((source, diagnostic)) => Loaded {
+            source,
+            parsed: Err(diagnostic),
+        },
+    })
+}
+
+/// The domain file Fast Downward's driver would pair with `problem`.
+fn sibling_domain(problem: &Path) -> Option<PathBuf> {
+    let folder = problem.parent().unwrap_or(Path::new("."));
+    let file_name = problem.file_name()?.to_str()?;
+    [
+        format!("domain_{file_name}"),
+        file_name.replace(".pddl", "-domain.pddl"),
+        "domain.pddl".to_string(),
+    ]
+    .into_iter()
+    .map(|candidate| folder.join(candidate))
+    .find(|candidate| candidate.is_file() && candidate != problem)
+}
+
+/// Prints each diagnostic; returns how many errors and warnings there were.
+fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) -> (usize, usize) {
+    let text: Arc<str> = Arc::from(source.text.as_str());
+    for diagnostic in diagnostics {
+        eprint!("{}", render(diagnostic, source, &text));
+    }
+    let errors = diagnostics.iter().filter(|d| d.is_error()).count();
+    let warnings = diagnostics.len() - errors;
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    if errors > 0 || (deny_warnings && warnings > 0) {
+        println!(
+            "{}: {errors} error{}, {warnings} warning{}",
+            source.name,
+            plural(errors),
+            plural(warnings)
+        );
+    } else if warnings > 0 {
+        println!(
+            "{}: ok ({warnings} warning{})",
+            source.name,
+            plural(warnings)
+        );
+    } else {
+        println!("{}: ok", source.name);
+    }
+    (errors, warnings)
+}
+
+/// Runs the subcommand; returns the exit code.
+pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
+    let mut failed = false;
+    // The domain problems are checked against: the first one given, if it checks clean.
+    let mut first_domain: Option<Result<Loaded, String>> = None;
+    let mut loaded = Vec::new();
+    for path in files {
+        match load(path) {
+            Ok(file) => loaded.push(file),
+            Err(message) => {
+                eprintln!("error: {message}");
+                failed = true;
+            }
+        }
+    }
+    // Domains first, so problems given before their domain still find it.
+    let (domains, problems): (Vec<Loaded>, Vec<Loaded>) = loaded
+        .into_iter()
+        .partition(|file| !matches!(file.parsed, Ok(PddlFile::Problem(_))));
+    for file in domains {
+        let diagnostics = match &file.parsed {
+            Ok(PddlFile::Domain(domain)) => check_domain(domain),
+            Ok(PddlFile::Problem(_)) => Vec::new(),
+            Err(diagnostic) => vec![diagnostic.clone()],
+        };
+        let (errors, warnings) = report(&file.source, &diagnostics, deny_warnings);
+        failed |= errors > 0 || (deny_warnings && warnings > 0);
+        if first_domain.is_none() {
+            first_domain = Some(
+                if errors == 0 && matches!(file.parsed, Ok(PddlFile::Domain(_))) {
+                    Ok(file)
+                } else {
+                    Err(format!("its domain {} has errors", file.source.name))
+                },
+            );
+        }
+    }
+    for file in problems {
+        let Ok(PddlFile::Problem(problem)) = &file.parsed else {
+            continue;
+        };
+        let sibling = match first_domain {
+            None => Some(find_sibling_domain(Path::new(&file.source.name))),
+            Some(_) => None,
+        };
+        let domain: Result<&Domain, String> = match (&first_domain, &sibling) {
+            (_, Some(found)) => found.as_ref().map_err(Clone::clone),
+            (
+                Some(Ok(Loaded {
+                    parsed: Ok(PddlFile::Domain(domain)),
+                    ..
+                })),
+                None,
+            ) => Ok(domain),
+            (Some(Err(message)), None) => Err(message.clone()),
+            _ => Err("the first file given is not a domain".to_string()),
+        };
+        let domain = match domain {
+            Ok(domain) => domain,
+            Err(message) => {
+                eprintln!("error: {}: not checked: {message}", file.source.name);
+                println!("{}: not checked", file.source.name);
+                failed = true;
+                continue;
+            }
+        };
+        let (errors, warnings) =
+            report(&file.source, &check_problem(domain, problem), deny_warnings);
+        failed |= errors > 0 || (deny_warnings && warnings > 0);
+    }
+    if failed {
+        exit::INPUT_ERROR
+    } else {
+        exit::SUCCESS
+    }
+}
+
+/// Loads the domain beside a problem given without one; it must parse and check clean.
+fn find_sibling_domain(problem: &Path) -> Result<Domain, String> {
+    let path = sibling_domain(problem)
+        .ok_or("no domain given, and no domain.pddl beside the problem to check it against")?;
+    let file = load(&path)?;
+    match file.parsed {
+        Ok(PddlFile::Domain(domain)) if !check_domain(&domain).iter().any(Diagnostic::is_error) => {
+            Ok(domain)
+        }
+        Ok(PddlFile::Domain(_)) | Err(_) => Err(format!(
+            "its domain {} has errors (run `apf check {}`)",
+            path.display(),
+            path.display()
+        )),
+        Ok(PddlFile::Problem(_)) => Err(format!("{} is a problem, not a domain", path.display())),
+    }
+}

@@ -1,0 +1,67 @@
+//! Command-line interface: argument parsing (clap) and one module per subcommand.
+
+mod check;
+mod diagnostics;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit codes shared by every subcommand (Fast Downward's driver conventions where they apply).
+pub mod exit {
+    /// Success.
+    pub const SUCCESS: u8 = 0;
+    /// Bad command-line usage (clap uses this code too).
+    pub const USAGE: u8 = 2;
+    /// Unreadable file, PDDL syntax or semantic error.
+    pub const INPUT_ERROR: u8 = 31;
+}
+
+/// apf: the Axiomatic Particle Filter and its PDDL toolkit.
+#[derive(Parser)]
+#[command(name = "apf", version, about, long_about = None)]
+#[command(
+    after_help = "Exit codes: 0 success, 2 usage error, 31 input error (unreadable file, PDDL syntax or semantic error)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse and check PDDL domains and problems; diagnostics name file:line:col.
+    ///
+    /// Problems are checked against the first domain given; a problem given without a domain is
+    /// checked against `domain.pddl` (or `domain_<problem>`) beside it, as Fast Downward does.
+    Check {
+        /// Domain and problem files, the domain first.
+        #[arg(required = true, value_name = "FILE")]
+        files: Vec<PathBuf>,
+        /// Report warnings as errors (exit 31 when there is any).
+        #[arg(long)]
+        deny_warnings: bool,
+    },
+}
+
+/// Parses the command line and runs the subcommand; returns the process exit code.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            let _ = error.print();
+            return ExitCode::from(if error.use_stderr() {
+                exit::USAGE
+            } else {
+                exit::SUCCESS
+            });
+        }
+    };
+    let code = match cli.command {
+        Command::Check {
+            files,
+            deny_warnings,
+        } => check::run(&files, deny_warnings),
+    };
+    ExitCode::from(code)
+}
