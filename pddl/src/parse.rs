@@ -15,8 +15,9 @@ use pest::Parser as _;
 #[grammar = "grammar.pest"]
 struct PddlParser;
 
-/// The deepest parenthesis nesting the parser accepts; real domains stay below 30.
-pub const MAX_NESTING: usize = 500;
+/// The deepest parenthesis nesting the parser accepts; real domains stay below 30. The limit keeps
+/// the recursive descent (and the checker and printer after it) within a thread's stack.
+pub const MAX_NESTING: usize = 256;
 
 type Result<T> = std::result::Result<T, Diagnostic>;
 
@@ -28,12 +29,21 @@ type Result<T> = std::result::Result<T, Diagnostic>;
 /// assert!(matches!(file, PddlFile::Problem(_)));
 /// ```
 pub fn parse(text: &str) -> Result<PddlFile> {
-    let top = parse_rule(text, Rule::pddl_file)?;
-    Ok(match top.as_rule() {
-        Rule::domain => PddlFile::Domain(domain(top)?),
-        _ => PddlFile::Problem(problem(top)?),
+    // pest's recursive descent needs about 8 KiB of stack per nesting level in debug builds;
+    // on a small thread stack, run it on a fresh segment rather than overflow.
+    stacker::maybe_grow(PARSER_STACK_RED_ZONE, PARSER_STACK, || {
+        let top = parse_rule(text, Rule::pddl_file)?;
+        Ok(match top.as_rule() {
+            Rule::domain => PddlFile::Domain(domain(top)?),
+            _ => PddlFile::Problem(problem(top)?),
+        })
     })
 }
+
+/// Stack the parser wants left before it starts; less, and it runs on a new segment.
+const PARSER_STACK_RED_ZONE: usize = 4 << 20;
+/// Size of that segment.
+const PARSER_STACK: usize = 16 << 20;
 
 /// Parses a domain; a problem is an error.
 ///
