@@ -289,7 +289,7 @@ impl Formula {
     }
 
     /// A hand-built negation.
-    pub fn not(formula: Formula) -> Self {
+    pub fn negation(formula: Formula) -> Self {
         Formula::Not {
             formula: Box::new(formula),
             span: Span::default(),

@@ -33,7 +33,8 @@ pub fn check_domain(domain: &Domain) -> Vec<Diagnostic> {
 }
 
 /// Checks a problem against its domain. Only faults of the problem are reported (check the domain
-/// with [`check_domain`]); every span points into the problem's text.
+/// with [`check_domain`]); every span points into the problem's text. A problem that names another
+/// domain gets that one error and no more, since every name would look undeclared.
 pub fn check_problem(domain: &Domain, problem: &Problem) -> Vec<Diagnostic> {
     let mut checker = Checker::new(domain);
     checker.check_problem(problem);
@@ -64,8 +65,10 @@ struct Checker<'a> {
     objects: HashMap<&'a str, TypeSet<'a>>,
     derived: HashSet<&'a str>,
     requirements: HashSet<Requirement>,
-    /// Constructs already warned about for a missing requirement.
-    warned: HashSet<&'static str>,
+    /// Requirements already warned about as missing: one warning each is enough.
+    warned: HashSet<Requirement>,
+    /// Whether a problem is being checked (names are then objects or constants).
+    in_problem: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -98,6 +101,7 @@ impl<'a> Checker<'a> {
                 .collect(),
             requirements: HashSet::new(),
             warned: HashSet::new(),
+            in_problem: false,
         };
         for predicate in &domain.predicates {
             checker
@@ -177,9 +181,9 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Warns once per construct when `requirement` is not declared.
+    /// Warns, at its first use, when `requirement` is not declared.
     fn require(&mut self, requirement: Requirement, construct: &'static str, span: Span) {
-        if self.requirements.contains(&requirement) || !self.warned.insert(construct) {
+        if self.requirements.contains(&requirement) || !self.warned.insert(requirement.clone()) {
             return;
         }
         self.push(
@@ -243,7 +247,7 @@ impl<'a> Checker<'a> {
                         name: name.text.clone(),
                     },
                     name.span,
-                    format!("a {what} of this name is already defined"),
+                    format!("{} {what} of this name is already defined", article(what)),
                 )
                 .with_related(first, "first defined here"),
             );
@@ -633,20 +637,30 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Whether every type is declared; an undeclared one is already reported, and checking
+    /// arguments against it would only repeat that error.
+    fn all_declared(&self, types: &[&str]) -> bool {
+        types.iter().all(|ty| self.parents.contains_key(ty))
+    }
+
     /// Every type in `found` is a subtype of some type in `expected`.
     fn fits(&self, found: &[&str], expected: &[&str]) -> bool {
-        found
-            .iter()
-            .all(|f| expected.iter().any(|e| self.is_subtype(f, e)))
+        !self.all_declared(found)
+            || !self.all_declared(expected)
+            || found
+                .iter()
+                .all(|f| expected.iter().any(|e| self.is_subtype(f, e)))
     }
 
     /// Some object could be of both types.
     fn overlaps(&self, found: &[&str], expected: &[&str]) -> bool {
-        found.iter().any(|f| {
-            expected
-                .iter()
-                .any(|e| self.is_subtype(f, e) || self.is_subtype(e, f))
-        })
+        !self.all_declared(found)
+            || !self.all_declared(expected)
+            || found.iter().any(|f| {
+                expected
+                    .iter()
+                    .any(|e| self.is_subtype(f, e) || self.is_subtype(e, f))
+            })
     }
 
     /// The type of a term, or `None` (after reporting it) when it is not declared or bound.
@@ -676,7 +690,14 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
-            Term::Constant(name) => self.object_type(name, "constant"),
+            Term::Constant(name) => {
+                let what = if self.in_problem {
+                    "object or constant"
+                } else {
+                    "constant"
+                };
+                self.object_type(name, what)
+            }
         }
     }
 
@@ -707,6 +728,7 @@ impl<'a> Checker<'a> {
     fn check_problem(&mut self, problem: &'a Problem) {
         let domain = self.domain;
         if problem.domain.as_str() != domain.name.as_str() {
+            // Checked against another domain, every name would be "undeclared": say only this.
             self.push(Diagnostic::error(
                 DiagnosticKind::DomainMismatch {
                     expected: domain.name.text.clone(),
@@ -715,11 +737,11 @@ impl<'a> Checker<'a> {
                 problem.domain.span,
                 format!("expected `{}`", domain.name.text),
             ));
+            return;
         }
         self.check_requirement_flags(&problem.requirements);
         self.add_requirements(&problem.requirements);
-        // Constants are reported in the domain's check; here only what the problem adds.
-        self.warned.insert("a type declaration");
+        self.in_problem = true;
         self.check_typed_names(&problem.objects, "object");
         for object in &problem.objects {
             let name = object.item.as_str();
@@ -865,6 +887,15 @@ fn type_error(
         span,
         format!("expected a `{expected}` here, as `{head}` declares"),
     )
+}
+
+/// "a" or "an", as English wants before `word`.
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
 }
 
 /// The known name closest to `name`, if one is close enough to be a likely typo.

@@ -288,7 +288,10 @@ impl SourceFile {
                 let diagnostic = Diagnostic::error(
                     DiagnosticKind::InvalidUtf8,
                     Span::new(valid, end),
-                    format!("byte {valid} is not valid UTF-8"),
+                    format!(
+                        "byte {valid} (0x{:02X}) is not valid UTF-8",
+                        error.as_bytes()[valid]
+                    ),
                 )
                 .with_help("PDDL files are plain text; save the file as UTF-8 (or ASCII)");
                 Err((SourceFile::new(name, readable), diagnostic))

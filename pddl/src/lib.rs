@@ -29,6 +29,10 @@
 //! assert_eq!(parse_problem(&print_problem(&problem)).unwrap(), problem);
 //! ```
 
+// A diagnostic is the error type and is only built on the cold path; boxing it would make every
+// caller's `match` noisier for no measurable gain.
+#![allow(clippy::result_large_err)]
+
 pub mod ast;
 pub mod check;
 pub mod diagnostic;

@@ -18,7 +18,7 @@ fn every_benchmark_file_parses_checks_clean_and_round_trips() {
         files.len()
     );
     let mut failures = Vec::new();
-    let (mut domains, mut problems) = (0, 0);
+    let (mut domains, mut problems, mut warnings) = (0, 0, 0);
     for path in &files {
         let text = std::fs::read_to_string(path).expect("benchmark file is readable");
         let source = SourceFile::new(path.display().to_string(), text);
@@ -43,6 +43,7 @@ fn every_benchmark_file_parses_checks_clean_and_round_trips() {
                 check_problem(&domain, problem)
             }
         };
+        warnings += diagnostics.iter().filter(|d| !d.is_error()).count();
         failures.extend(
             diagnostics
                 .iter()
@@ -64,7 +65,7 @@ fn every_benchmark_file_parses_checks_clean_and_round_trips() {
         }
     }
     println!(
-        "checked {} benchmark files ({domains} domains, {problems} problems): {} failures",
+        "checked {} benchmark files ({domains} domains, {problems} problems): {} failures, {warnings} warnings",
         files.len(),
         failures.len()
     );

@@ -100,7 +100,7 @@ fn formula() -> impl Strategy<Value = Formula> {
     leaf.prop_recursive(4, 24, 4, |inner| {
         let span = Span::default();
         prop_oneof![
-            inner.clone().prop_map(Formula::not),
+            inner.clone().prop_map(Formula::negation),
             prop::collection::vec(inner.clone(), 0..4).prop_map(Formula::and),
             prop::collection::vec(inner.clone(), 0..4)
                 .prop_map(move |formulas| Formula::Or { formulas, span }),

@@ -73,8 +73,6 @@ fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) 
 /// Runs the subcommand; returns the exit code.
 pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
     let mut failed = false;
-    // The domain problems are checked against: the first one given, if it checks clean.
-    let mut first_domain: Option<Result<Loaded, String>> = None;
     let mut loaded = Vec::new();
     for path in files {
         match load(path) {
@@ -86,10 +84,12 @@ pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
         }
     }
     // Domains first, so problems given before their domain still find it.
-    let (domains, problems): (Vec<Loaded>, Vec<Loaded>) = loaded
+    let (domain_files, problems): (Vec<Loaded>, Vec<Loaded>) = loaded
         .into_iter()
         .partition(|file| !matches!(file.parsed, Ok(PddlFile::Problem(_))));
-    for file in domains {
+    // Each domain that was given, with whether it checked clean.
+    let mut domains: Vec<(&Domain, &str, bool)> = Vec::new();
+    for file in &domain_files {
         let diagnostics = match &file.parsed {
             Ok(PddlFile::Domain(domain)) => check_domain(domain),
             Ok(PddlFile::Problem(_)) => Vec::new(),
@@ -97,35 +97,29 @@ pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
         };
         let (errors, warnings) = report(&file.source, &diagnostics, deny_warnings);
         failed |= errors > 0 || (deny_warnings && warnings > 0);
-        if first_domain.is_none() {
-            first_domain = Some(
-                if errors == 0 && matches!(file.parsed, Ok(PddlFile::Domain(_))) {
-                    Ok(file)
-                } else {
-                    Err(format!("its domain {} has errors", file.source.name))
-                },
-            );
+        if let Ok(PddlFile::Domain(domain)) = &file.parsed {
+            domains.push((domain, &file.source.name, errors == 0));
         }
     }
-    for file in problems {
+    let parse_failed = domain_files.iter().any(|file| file.parsed.is_err());
+    for file in &problems {
         let Ok(PddlFile::Problem(problem)) = &file.parsed else {
             continue;
         };
-        let sibling = match first_domain {
-            None => Some(find_sibling_domain(Path::new(&file.source.name))),
-            Some(_) => None,
-        };
-        let domain: Result<&Domain, String> = match (&first_domain, &sibling) {
-            (_, Some(found)) => found.as_ref().map_err(Clone::clone),
-            (
-                Some(Ok(Loaded {
-                    parsed: Ok(PddlFile::Domain(domain)),
-                    ..
-                })),
-                None,
-            ) => Ok(domain),
-            (Some(Err(message)), None) => Err(message.clone()),
-            _ => Err("the first file given is not a domain".to_string()),
+        // The domain the problem names, else the first one given, else the one beside it.
+        let given = domains
+            .iter()
+            .find(|(domain, _, _)| domain.name == problem.domain)
+            .or(domains.first());
+        let sibling;
+        let domain = match given {
+            Some((domain, _, true)) => Ok(*domain),
+            Some((_, name, false)) => Err(format!("its domain {name} has errors")),
+            None if parse_failed => Err("the domain given does not parse".to_string()),
+            None => {
+                sibling = find_sibling_domain(Path::new(&file.source.name));
+                sibling.as_ref().map_err(Clone::clone)
+            }
         };
         let domain = match domain {
             Ok(domain) => domain,

@@ -32,8 +32,10 @@ struct Cli {
 enum Command {
     /// Parse and check PDDL domains and problems; diagnostics name file:line:col.
     ///
-    /// Problems are checked against the first domain given; a problem given without a domain is
-    /// checked against `domain.pddl` (or `domain_<problem>`) beside it, as Fast Downward does.
+    /// Each problem is checked against the domain it names among those given (else the first one
+    /// given); with no domain given, against `domain.pddl` (or `domain_<problem>`) beside it, as
+    /// Fast Downward's driver finds it. Diagnostics go to stderr, one `FILE: ok` line per clean file
+    /// to stdout.
     Check {
         /// Domain and problem files, the domain first.
         #[arg(required = true, value_name = "FILE")]
