@@ -1,1 +1,68 @@
-fn main() {}
+//! Parsing speed on the largest IPC benchmark files (domain + problem), in bytes per second.
+//!
+//! `cargo bench -p apf-pddl --bench parse`. The same pairs go through Fast Downward's translator
+//! parser and pyperplan's parser in `benches/compare_parsers.py`; the README's table puts the
+//! figures side by side.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+/// Domain folder and problem file: the largest problem of each of these domains.
+pub const PAIRS: &[(&str, &str)] = &[
+    ("sokoban-opt08-strips", "p20.pddl"),
+    ("miconic", "s30-4.pddl"),
+    ("miconic-simpleadl", "s30-4.pddl"),
+    ("transport-opt08-strips", "p19.pddl"),
+    ("schedule", "probschedule-51-0.pddl"),
+    ("assembly", "prob30.pddl"),
+];
+
+fn benchmarks_dir() -> PathBuf {
+    std::env::var_os("APF_BENCHMARKS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmarks"))
+}
+
+fn parse_benchmarks(c: &mut Criterion) {
+    let dir = benchmarks_dir();
+    if !dir.is_dir() {
+        eprintln!(
+            "!!!! SKIPPED: no benchmark folder at {} (set APF_BENCHMARKS)",
+            dir.display()
+        );
+        return;
+    }
+    let mut group = c.benchmark_group("parse");
+    for (folder, problem_file) in PAIRS {
+        let read = |name: &str| {
+            std::fs::read_to_string(dir.join(folder).join(name))
+                .expect("benchmark file is readable")
+        };
+        let (domain, problem) = (read("domain.pddl"), read(problem_file));
+        group.throughput(Throughput::Bytes((domain.len() + problem.len()) as u64));
+        group.bench_function(format!("{folder}/{problem_file}"), |b| {
+            b.iter(|| {
+                let domain = apf_pddl::parse_domain(black_box(&domain)).expect("parses");
+                let problem = apf_pddl::parse_problem(black_box(&problem)).expect("parses");
+                (domain, problem)
+            })
+        });
+        let (parsed_domain, parsed_problem) = (
+            apf_pddl::parse_domain(&domain).expect("parses"),
+            apf_pddl::parse_problem(&problem).expect("parses"),
+        );
+        group.bench_function(format!("{folder}/{problem_file}+check"), |b| {
+            b.iter(|| {
+                let domain_report = apf_pddl::check_domain(black_box(&parsed_domain));
+                let problem_report =
+                    apf_pddl::check_problem(&parsed_domain, black_box(&parsed_problem));
+                (domain_report, problem_report)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, parse_benchmarks);
+criterion_main!(benches);

@@ -324,16 +324,17 @@ fn span(pair: &Pair<'_, Rule>) -> Span {
     Span::new(pest_span.start(), pest_span.end())
 }
 
+// The grammar admits only ASCII in names, so ASCII lower-casing is exact and cheaper.
 fn name(pair: Pair<'_, Rule>) -> Name {
     Name {
-        text: pair.as_str().to_lowercase(),
+        text: pair.as_str().to_ascii_lowercase(),
         span: span(&pair),
     }
 }
 
 fn variable(pair: Pair<'_, Rule>) -> Variable {
     Variable {
-        name: pair.as_str()[1..].to_lowercase(),
+        name: pair.as_str()[1..].to_ascii_lowercase(),
         span: span(&pair),
     }
 }
