@@ -1,6 +1,8 @@
 //! Parsing speed on the largest IPC benchmark files (domain + problem), in bytes per second.
 //!
-//! `cargo bench -p apf-pddl --bench parse`. The same pairs go through Fast Downward's translator
+//! `cargo bench -p apf-pddl --bench parse`. Rows: `parse` (fast path, the default), `+grammar-only`
+//! (the pest grammar alone, the path every file the fast path declines takes) and `+check`
+//! (semantic checks of the parsed pair). The same pairs go through Fast Downward's translator
 //! parser and pyperplan's parser in `benches/compare_parsers.py`; the README's table puts the
 //! figures side by side.
 
@@ -45,6 +47,15 @@ fn parse_benchmarks(c: &mut Criterion) {
             b.iter(|| {
                 let domain = apf_pddl::parse_domain(black_box(&domain)).expect("parses");
                 let problem = apf_pddl::parse_problem(black_box(&problem)).expect("parses");
+                (domain, problem)
+            })
+        });
+        group.bench_function(format!("{folder}/{problem_file}+grammar-only"), |b| {
+            b.iter(|| {
+                let domain =
+                    apf_pddl::parse::parse_with_grammar(black_box(&domain)).expect("parses");
+                let problem =
+                    apf_pddl::parse::parse_with_grammar(black_box(&problem)).expect("parses");
                 (domain, problem)
             })
         });

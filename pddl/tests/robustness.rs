@@ -9,8 +9,6 @@ mod common;
 use apf_pddl::{
     check_domain, check_problem, parse, parse_domain, DiagnosticKind, PddlFile, SourceFile,
 };
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
 
 /// Parses and checks `text`; asserts every diagnostic lies within the text. Returns whether an
 /// error was reported.
@@ -41,72 +39,23 @@ fn assert_located(text: &str, domain: Option<&apf_pddl::Domain>) -> bool {
     diagnostics.iter().any(|d| d.is_error())
 }
 
-/// A sample of benchmark files: each domain and a few of its problems.
-fn corpus() -> Option<Vec<(String, Option<apf_pddl::Domain>)>> {
-    let dir = common::benchmarks_dir()?;
-    let mut texts = Vec::new();
-    let mut per_folder = std::collections::HashMap::new();
-    for path in common::pddl_files(&dir) {
-        let count = per_folder
-            .entry(path.parent().map(|p| p.to_path_buf()))
-            .or_insert(0);
-        *count += 1;
-        if *count > 4 {
-            continue;
-        }
-        let text = std::fs::read_to_string(&path).expect("benchmark is readable");
-        let domain = std::fs::read_to_string(common::domain_for(&path))
-            .ok()
-            .and_then(|text| parse_domain(&text).ok());
-        texts.push((text, domain));
-    }
-    Some(texts)
-}
-
-/// `text` with every comment byte replaced by a space, so offsets stay the same.
-fn without_comments(text: &str) -> Vec<u8> {
-    let mut in_comment = false;
-    text.bytes()
-        .map(|byte| {
-            match byte {
-                b';' => in_comment = true,
-                b'\n' => in_comment = false,
-                _ => {}
-            }
-            if in_comment && byte != b'\n' {
-                b' '
-            } else {
-                byte
-            }
-        })
-        .collect()
-}
-
-fn rng() -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(0x5eed)
-}
-
 #[test]
 fn truncated_files_are_errors_with_locations() {
-    let Some(corpus) = corpus() else { return };
-    let mut rng = rng();
+    let Some(corpus) = common::corpus() else {
+        return;
+    };
+    let mut rng = common::rng();
     let mut cases = 0;
     for (text, domain) in &corpus {
-        for _ in 0..25 {
-            let mut cut = rng.random_range(0..text.len());
-            while !text.is_char_boundary(cut) {
-                cut -= 1;
-            }
-            let prefix = &text[..cut];
-            let errored = assert_located(prefix, domain.as_ref());
+        for (cut, prefix) in common::truncations(text, &mut rng, 25) {
+            let errored = assert_located(&prefix, domain.as_ref());
             // A cut that drops a `)` (outside comments) must be rejected; one that drops only
             // trailing whitespace or comments leaves a whole file.
-            let drops_structure = without_comments(text)[cut..].contains(&b')');
+            let drops_structure = common::without_comments(text)[cut..].contains(&b')');
             assert!(
                 errored || !drops_structure,
                 "a file truncated at byte {cut} was accepted"
             );
-            assert!(errored || parse(prefix).is_ok());
             cases += 1;
         }
     }
@@ -116,28 +65,13 @@ fn truncated_files_are_errors_with_locations() {
 
 #[test]
 fn byte_mutations_never_panic_and_errors_are_located() {
-    let Some(corpus) = corpus() else { return };
-    let mut rng = rng();
+    let Some(corpus) = common::corpus() else {
+        return;
+    };
+    let mut rng = common::rng();
     let (mut cases, mut errors) = (0, 0);
     for (text, domain) in &corpus {
-        for _ in 0..25 {
-            let mut bytes = text.clone().into_bytes();
-            for _ in 0..rng.random_range(1..4) {
-                let at = rng.random_range(0..bytes.len());
-                let replacement = *b"()?-:; \nxyz09=\t"
-                    .get(rng.random_range(0..15))
-                    .unwrap_or(&b' ');
-                match rng.random_range(0..3) {
-                    0 => bytes[at] = replacement,
-                    1 => {
-                        bytes.remove(at);
-                    }
-                    _ => bytes.insert(at, replacement),
-                }
-            }
-            let Ok(mutant) = String::from_utf8(bytes) else {
-                continue;
-            };
+        for mutant in common::byte_mutations(text, &mut rng, 25) {
             errors += usize::from(assert_located(&mutant, domain.as_ref()));
             cases += 1;
         }
@@ -148,52 +82,13 @@ fn byte_mutations_never_panic_and_errors_are_located() {
 
 #[test]
 fn token_shuffles_never_panic_and_errors_are_located() {
-    let Some(corpus) = corpus() else { return };
-    let mut rng = rng();
+    let Some(corpus) = common::corpus() else {
+        return;
+    };
+    let mut rng = common::rng();
     let (mut cases, mut errors) = (0, 0);
     for (text, domain) in &corpus {
-        // Tokens with their spans: parentheses and the runs between whitespace and parentheses.
-        let tokens: Vec<(usize, usize)> = text
-            .char_indices()
-            .filter(|(i, c)| {
-                !c.is_whitespace()
-                    && (*c == '(' || *c == ')' || {
-                        let previous = text[..*i].chars().next_back();
-                        previous.is_none_or(|p| p.is_whitespace() || p == '(' || p == ')')
-                    })
-            })
-            .map(|(start, _)| {
-                let end = text[start..]
-                    .char_indices()
-                    .skip(1)
-                    .find(|(_, c)| c.is_whitespace() || *c == '(' || *c == ')')
-                    .map_or(text.len(), |(offset, _)| start + offset);
-                let end = if text[start..].starts_with(['(', ')']) {
-                    start + 1
-                } else {
-                    end
-                };
-                (start, end)
-            })
-            .collect();
-        if tokens.len() < 2 {
-            continue;
-        }
-        for _ in 0..25 {
-            let a = tokens[rng.random_range(0..tokens.len())];
-            let b = tokens[rng.random_range(0..tokens.len())];
-            let (first, second) = if a.0 <= b.0 { (a, b) } else { (b, a) };
-            if first.1 > second.0 {
-                continue;
-            }
-            let mutant = format!(
-                "{}{}{}{}{}",
-                &text[..first.0],
-                &text[second.0..second.1],
-                &text[first.1..second.0],
-                &text[first.0..first.1],
-                &text[second.1..]
-            );
+        for mutant in common::token_shuffles(text, &mut rng, 25) {
             errors += usize::from(assert_located(&mutant, domain.as_ref()));
             cases += 1;
         }

@@ -311,6 +311,17 @@ proptest! {
     }
 
     #[test]
+    fn fast_path_and_grammar_agree_on_printed_asts(problem in problem(), domain in domain()) {
+        for printed in [print_problem(&problem), print_domain(&domain)] {
+            let fast = apf_pddl::parse(&printed).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let grammar = apf_pddl::parse::parse_with_grammar(&printed).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            // Compared as JSON so that the spans must agree too.
+            let as_json = |file: &apf_pddl::PddlFile| serde_json::to_string(file).unwrap_or_default();
+            prop_assert_eq!(as_json(&fast), as_json(&grammar));
+        }
+    }
+
+    #[test]
     fn the_ast_survives_serde(problem in problem()) {
         let json = serde_json::to_string(&problem).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let back: Problem = serde_json::from_str(&json).map_err(|e| TestCaseError::fail(e.to_string()))?;

@@ -1,9 +1,7 @@
-//! Parsing PDDL text into the [`ast`](crate::ast).
+//! The reference parser: the pest grammar in `grammar.pest`, its pairs converted into AST nodes.
 //!
-//! A structural scan runs first: it pairs parentheses (so an unclosed `(` is reported where it
-//! opens, not at the end of the file) and bounds the nesting depth (so a formula nested 100,000
-//! deep is an error, not a stack overflow). Then the pest grammar in `grammar.pest` parses, and
-//! the pairs are converted into AST nodes with their spans.
+//! Every file the fast path declines comes here, so this is also where syntax errors are
+//! described: what the grammar expected at the furthest point it reached, and what is there.
 
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, DiagnosticKind};
@@ -15,71 +13,18 @@ use pest::Parser as _;
 #[grammar = "grammar.pest"]
 struct PddlParser;
 
-/// The deepest parenthesis nesting the parser accepts; real domains stay below 30. The limit keeps
-/// the recursive descent (and the checker and printer after it) within a thread's stack.
-pub const MAX_NESTING: usize = 256;
-
 type Result<T> = std::result::Result<T, Diagnostic>;
 
-/// Parses a domain or a problem, whichever the text holds.
-///
-/// ```
-/// use apf_pddl::{parse, PddlFile};
-/// let file = parse("(define (problem p) (:domain d) (:init (at a)) (:goal (at b)))").unwrap();
-/// assert!(matches!(file, PddlFile::Problem(_)));
-/// ```
-pub fn parse(text: &str) -> Result<PddlFile> {
-    // pest's recursive descent needs about 8 KiB of stack per nesting level in debug builds;
-    // on a small thread stack, run it on a fresh segment rather than overflow.
-    stacker::maybe_grow(PARSER_STACK_RED_ZONE, PARSER_STACK, || {
-        let top = parse_rule(text, Rule::pddl_file)?;
-        Ok(match top.as_rule() {
-            Rule::domain => PddlFile::Domain(domain(top)?),
-            _ => PddlFile::Problem(problem(top)?),
-        })
+/// Parses a domain or a problem with the grammar.
+pub(super) fn parse(text: &str) -> Result<PddlFile> {
+    let top = parse_rule(text, Rule::pddl_file)?;
+    Ok(match top.as_rule() {
+        Rule::domain => PddlFile::Domain(domain(top)?),
+        _ => PddlFile::Problem(problem(top)?),
     })
 }
 
-/// Stack the parser wants left before it starts; less, and it runs on a new segment.
-const PARSER_STACK_RED_ZONE: usize = 4 << 20;
-/// Size of that segment.
-const PARSER_STACK: usize = 16 << 20;
-
-/// Parses a domain; a problem is an error.
-///
-/// ```
-/// let domain = apf_pddl::parse_domain("(define (domain d) (:predicates (p ?x)))").unwrap();
-/// assert_eq!(domain.predicates[0].name.as_str(), "p");
-/// ```
-pub fn parse_domain(text: &str) -> Result<Domain> {
-    match parse(text)? {
-        PddlFile::Domain(domain) => Ok(domain),
-        PddlFile::Problem(problem) => Err(wrong_kind("domain", "problem", problem.span)),
-    }
-}
-
-/// Parses a problem; a domain is an error.
-pub fn parse_problem(text: &str) -> Result<Problem> {
-    match parse(text)? {
-        PddlFile::Problem(problem) => Ok(problem),
-        PddlFile::Domain(domain) => Err(wrong_kind("problem", "domain", domain.span)),
-    }
-}
-
-fn wrong_kind(expected: &str, found: &str, span: Span) -> Diagnostic {
-    let head = Span::new(span.start, span.start + 1);
-    Diagnostic::error(
-        DiagnosticKind::WrongFileKind {
-            expected: expected.into(),
-            found: found.into(),
-        },
-        head,
-        format!("this defines a {found}"),
-    )
-}
-
 fn parse_rule(text: &str, rule: Rule) -> Result<Pair<'_, Rule>> {
-    scan_structure(text)?;
     let mut pairs = PddlParser::parse(rule, text).map_err(|error| syntax_error(text, error))?;
     // The file rules are silent, so the first pair is the domain or problem itself.
     pairs.next().ok_or_else(|| {
@@ -89,128 +34,6 @@ fn parse_rule(text: &str, rule: Rule) -> Result<Pair<'_, Rule>> {
             "expected `(define ...)`",
         )
     })
-}
-
-/// Pairs parentheses and bounds their depth, skipping comments.
-fn scan_structure(text: &str) -> Result<()> {
-    let bytes = text.as_bytes();
-    let mut open: Vec<usize> = Vec::new();
-    let mut saw_content = false;
-    let mut index = 0;
-    while index < bytes.len() {
-        match bytes[index] {
-            b';' => {
-                while index < bytes.len() && bytes[index] != b'\n' {
-                    index += 1;
-                }
-                continue;
-            }
-            b'(' => {
-                open.push(index);
-                if open.len() > MAX_NESTING {
-                    return Err(Diagnostic::error(
-                        DiagnosticKind::TooDeep { limit: MAX_NESTING },
-                        Span::new(index, index + 1),
-                        format!("this `(` is at depth {}", open.len()),
-                    )
-                    .with_help("PDDL this deep is almost certainly generated wrongly"));
-                }
-            }
-            b')' => {
-                if open.pop().is_none() {
-                    return Err(Diagnostic::error(
-                        DiagnosticKind::UnmatchedParenthesis,
-                        Span::new(index, index + 1),
-                        "this `)` has no matching `(`",
-                    ));
-                }
-            }
-            b':' if index == 0
-                || bytes[index - 1] == b'('
-                || bytes[index - 1].is_ascii_whitespace() =>
-            {
-                let keyword_end = bytes[index + 1..]
-                    .iter()
-                    .position(|b| !(b.is_ascii_alphanumeric() || *b == b'-' || *b == b'_'))
-                    .map_or(bytes.len(), |length| index + 1 + length);
-                check_keyword_depth(text, index, keyword_end, &open)?;
-            }
-            byte if !byte.is_ascii_whitespace() => {}
-            _ => {
-                index += 1;
-                continue;
-            }
-        }
-        saw_content = true;
-        index += 1;
-    }
-    if let Some(&innermost) = open.last() {
-        let mut diagnostic = Diagnostic::error(
-            DiagnosticKind::UnclosedParenthesis,
-            Span::new(innermost, innermost + 1),
-            "this `(` is never closed",
-        );
-        if open.len() > 1 {
-            diagnostic = diagnostic.with_help(format!(
-                "{} parentheses are still open at the end of the file; a `)` is missing inside this one or before",
-                open.len()
-            ));
-        }
-        return Err(diagnostic);
-    }
-    if !saw_content {
-        return Err(Diagnostic::error(
-            DiagnosticKind::Empty,
-            Span::new(text.len(), text.len()),
-            "expected `(define (domain ...))` or `(define (problem ...))`",
-        ));
-    }
-    Ok(())
-}
-
-/// A section keyword sits at a fixed depth: `(:action` opens depth 2 inside `(define`, and
-/// `:parameters`/`:precondition`/`:effect` sit at depth 2 inside the action. Found deeper, the
-/// parenthesis opened at that depth was never closed; naming it beats "unclosed `(define`".
-fn check_keyword_depth(text: &str, start: usize, end: usize, open: &[usize]) -> Result<()> {
-    const SECTIONS: &[&str] = &[
-        "requirements",
-        "types",
-        "constants",
-        "predicates",
-        "functions",
-        "derived",
-        "action",
-        "domain",
-        "objects",
-        "init",
-        "goal",
-        "metric",
-    ];
-    const ACTION_PARTS: &[&str] = &["parameters", "precondition", "effect"];
-    let keyword = text[start + 1..end].to_ascii_lowercase();
-    let opens_section = start > 0 && text.as_bytes()[start - 1] == b'(';
-    // Depth counted without the section's own parenthesis.
-    let depth = open.len() - usize::from(opens_section);
-    let expected = if opens_section && SECTIONS.contains(&keyword.as_str()) {
-        1
-    } else if !opens_section && ACTION_PARTS.contains(&keyword.as_str()) {
-        2
-    } else {
-        return Ok(());
-    };
-    if depth <= expected {
-        return Ok(());
-    }
-    let culprit = open[expected];
-    Err(Diagnostic::error(
-        DiagnosticKind::UnclosedParenthesis,
-        Span::new(culprit, culprit + 1),
-        format!("this `(` is not closed before `:{keyword}`"),
-    )
-    .with_related(
-        Span::new(start, end),
-        format!("`:{keyword}` cannot appear inside it"),
-    ))
 }
 
 fn syntax_error(text: &str, error: pest::error::Error<Rule>) -> Diagnostic {
@@ -615,15 +438,7 @@ fn function_term(pair: Pair<'_, Rule>) -> FunctionTerm {
 }
 
 fn number(pair: Pair<'_, Rule>) -> Result<f64> {
-    let text = pair.as_str();
-    match text.parse::<f64>() {
-        Ok(value) if value.is_finite() => Ok(value),
-        _ => Err(Diagnostic::error(
-            DiagnosticKind::NumberOutOfRange(text.to_string()),
-            span(&pair),
-            "expected a finite number",
-        )),
-    }
+    super::number_value(pair.as_str(), span(&pair))
 }
 
 fn numeric_expression(pair: Pair<'_, Rule>) -> Result<NumericExpression> {
