@@ -14,7 +14,9 @@
 
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, DiagnosticKind};
-use std::collections::{HashMap, HashSet};
+// Keys are short names looked up per argument; FxHash is several times cheaper than SipHash
+// there, and no key comes from an adversary who could exploit its collisions.
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// Checks a domain on its own. Errors and warnings come in source order.
 ///
@@ -41,11 +43,11 @@ pub fn check_problem(domain: &Domain, problem: &Problem) -> Vec<Diagnostic> {
     checker.finish()
 }
 
-/// A type as a set of named types (`either` is a union).
-type TypeSet<'a> = Vec<&'a str>;
+/// A type as the set of named types it stands for (`either` is a union), borrowed from the AST.
+type TypeSet<'a> = &'a [Name];
 
 fn type_set(ty: &Type) -> TypeSet<'_> {
-    ty.names().iter().map(|name| name.as_str()).collect()
+    ty.names()
 }
 
 /// Where a formula appears: a precondition-like context or an effect condition.
@@ -59,11 +61,15 @@ struct Checker<'a> {
     diagnostics: Vec<Diagnostic>,
     /// Each declared type's parents (`object` has none).
     parents: HashMap<&'a str, Vec<&'a str>>,
+    /// Each declared type's proper ancestors, computed once: subtyping is asked per argument.
+    ancestors: HashMap<&'a str, HashSet<&'a str>>,
     predicates: HashMap<&'a str, &'a PredicateDeclaration>,
     functions: HashMap<&'a str, &'a FunctionDeclaration>,
     /// Constants of the domain, then objects of the problem being checked.
     objects: HashMap<&'a str, TypeSet<'a>>,
     derived: HashSet<&'a str>,
+    /// Names of the domain's constants.
+    constants: HashSet<&'a str>,
     requirements: HashSet<Requirement>,
     /// Requirements already warned about as missing: one warning each is enough.
     warned: HashSet<Requirement>,
@@ -73,7 +79,7 @@ struct Checker<'a> {
 
 impl<'a> Checker<'a> {
     fn new(domain: &'a Domain) -> Self {
-        let mut parents: HashMap<&str, Vec<&str>> = HashMap::new();
+        let mut parents: HashMap<&str, Vec<&str>> = HashMap::default();
         parents.insert("object", Vec::new());
         for declared in &domain.types {
             if declared.item.as_str() == "object" {
@@ -85,22 +91,28 @@ impl<'a> Checker<'a> {
             parents
                 .entry(declared.item.as_str())
                 .or_default()
-                .extend(type_set(&declared.ty));
+                .extend(declared.ty.names().iter().map(Name::as_str));
         }
+        let ancestors = parents
+            .keys()
+            .map(|&ty| (ty, proper_ancestors(&parents, ty)))
+            .collect();
         let mut checker = Checker {
             domain,
             diagnostics: Vec::new(),
             parents,
-            predicates: HashMap::new(),
-            functions: HashMap::new(),
-            objects: HashMap::new(),
+            ancestors,
+            predicates: HashMap::default(),
+            functions: HashMap::default(),
+            objects: HashMap::default(),
             derived: domain
                 .derived
                 .iter()
                 .map(|d| d.predicate.as_str())
                 .collect(),
-            requirements: HashSet::new(),
-            warned: HashSet::new(),
+            constants: domain.constants.iter().map(|c| c.item.as_str()).collect(),
+            requirements: HashSet::default(),
+            warned: HashSet::default(),
             in_problem: false,
         };
         for predicate in &domain.predicates {
@@ -141,7 +153,7 @@ impl<'a> Checker<'a> {
     }
 
     fn check_requirement_flags(&mut self, requirements: &[RequirementDecl]) {
-        let mut seen: HashMap<&Requirement, Span> = HashMap::new();
+        let mut seen: HashMap<&Requirement, Span> = HashMap::default();
         for flag in requirements {
             match &flag.requirement {
                 Requirement::Unknown(text) => {
@@ -207,12 +219,12 @@ impl<'a> Checker<'a> {
         }
         self.check_type_declarations();
         self.check_typed_names(&domain.constants, "constant");
-        let mut seen = HashMap::new();
+        let mut seen = HashMap::default();
         for predicate in &domain.predicates {
             self.check_unique("predicate", &predicate.name, &mut seen);
             self.check_parameters(&predicate.parameters, false);
         }
-        let mut seen = HashMap::new();
+        let mut seen = HashMap::default();
         for function in &domain.functions {
             if function.name.as_str() != "total-cost"
                 && !self.requirements.contains(&Requirement::ActionCosts)
@@ -232,7 +244,7 @@ impl<'a> Checker<'a> {
             self.check_unique("function", &function.name, &mut seen);
             self.check_parameters(&function.parameters, false);
         }
-        let mut seen = HashMap::new();
+        let mut seen = HashMap::default();
         for action in &domain.actions {
             self.check_unique("action", &action.name, &mut seen);
         }
@@ -256,7 +268,7 @@ impl<'a> Checker<'a> {
 
     fn check_type_declarations(&mut self) {
         let domain = self.domain;
-        let mut seen = HashMap::new();
+        let mut seen = HashMap::default();
         for declared in &domain.types {
             if declared.item.as_str() != "object" {
                 self.check_unique("type", &declared.item, &mut seen);
@@ -273,17 +285,9 @@ impl<'a> Checker<'a> {
 
     /// Whether `target` is a proper ancestor of `start`.
     fn reaches(&self, start: &str, target: &str) -> bool {
-        let mut pending: Vec<&str> = self.parents.get(start).cloned().unwrap_or_default();
-        let mut visited = HashSet::new();
-        while let Some(ty) = pending.pop() {
-            if ty == target {
-                return true;
-            }
-            if visited.insert(ty) {
-                pending.extend(self.parents.get(ty).into_iter().flatten());
-            }
-        }
-        false
+        self.ancestors
+            .get(start)
+            .is_some_and(|ancestors| ancestors.contains(target))
     }
 
     /// Whether named type `sub` is `sup` or one of its descendants.
@@ -311,7 +315,7 @@ impl<'a> Checker<'a> {
     }
 
     fn check_typed_names(&mut self, list: &[TypedName], what: &str) {
-        let mut seen = HashMap::new();
+        let mut seen = HashMap::default();
         for typed in list {
             self.check_unique(what, &typed.item, &mut seen);
             self.check_type(&typed.ty);
@@ -322,7 +326,7 @@ impl<'a> Checker<'a> {
     /// document the arguments, so a repeated name (as in IPC logistics' `(in ?obj ?obj)`) is merely
     /// a warning; where the variables are bound, it is an error.
     fn check_parameters(&mut self, parameters: &[TypedVariable], binds: bool) {
-        let mut seen: HashMap<&str, Span> = HashMap::new();
+        let mut seen: HashMap<&str, Span> = HashMap::default();
         for parameter in parameters {
             if let Some(first) = seen.insert(parameter.item.name.as_str(), parameter.item.span) {
                 let report = if binds {
@@ -619,14 +623,14 @@ impl<'a> Checker<'a> {
             };
             let expected = type_set(&parameter.ty);
             let fits = match arg {
-                Term::Constant(_) => self.fits(&found, &expected),
-                Term::Variable(_) => self.overlaps(&found, &expected),
+                Term::Constant(_) => self.fits(found, expected),
+                Term::Variable(_) => self.overlaps(found, expected),
             };
             if !fits {
                 self.push(type_error(
                     &arg.to_string(),
                     &parameter.ty,
-                    &found,
+                    found,
                     arg.span(),
                     head,
                 ));
@@ -639,27 +643,32 @@ impl<'a> Checker<'a> {
 
     /// Whether every type is declared; an undeclared one is already reported, and checking
     /// arguments against it would only repeat that error.
-    fn all_declared(&self, types: &[&str]) -> bool {
-        types.iter().all(|ty| self.parents.contains_key(ty))
+    fn all_declared(&self, types: &[Name]) -> bool {
+        types
+            .iter()
+            .all(|ty| self.parents.contains_key(ty.as_str()))
     }
 
     /// Every type in `found` is a subtype of some type in `expected`.
-    fn fits(&self, found: &[&str], expected: &[&str]) -> bool {
+    fn fits(&self, found: &[Name], expected: &[Name]) -> bool {
         !self.all_declared(found)
             || !self.all_declared(expected)
-            || found
-                .iter()
-                .all(|f| expected.iter().any(|e| self.is_subtype(f, e)))
+            || found.iter().all(|f| {
+                expected
+                    .iter()
+                    .any(|e| self.is_subtype(f.as_str(), e.as_str()))
+            })
     }
 
     /// Some object could be of both types.
-    fn overlaps(&self, found: &[&str], expected: &[&str]) -> bool {
+    fn overlaps(&self, found: &[Name], expected: &[Name]) -> bool {
         !self.all_declared(found)
             || !self.all_declared(expected)
             || found.iter().any(|f| {
-                expected
-                    .iter()
-                    .any(|e| self.is_subtype(f, e) || self.is_subtype(e, f))
+                expected.iter().any(|e| {
+                    self.is_subtype(f.as_str(), e.as_str())
+                        || self.is_subtype(e.as_str(), f.as_str())
+                })
             })
     }
 
@@ -673,7 +682,7 @@ impl<'a> Checker<'a> {
                     .rev()
                     .find(|(name, _)| *name == variable.name);
                 match bound {
-                    Some((_, ty)) => Some(ty.clone()),
+                    Some((_, ty)) => Some(*ty),
                     None => {
                         self.push(
                             Diagnostic::error(
@@ -703,7 +712,7 @@ impl<'a> Checker<'a> {
 
     fn object_type(&mut self, name: &Name, what: &str) -> Option<TypeSet<'a>> {
         if let Some(ty) = self.objects.get(name.as_str()) {
-            return Some(ty.clone());
+            return Some(*ty);
         }
         let known: Vec<&str> = self.objects.keys().copied().collect();
         let mut diagnostic = Diagnostic::error(
@@ -745,7 +754,7 @@ impl<'a> Checker<'a> {
         self.check_typed_names(&problem.objects, "object");
         for object in &problem.objects {
             let name = object.item.as_str();
-            if domain.constants.iter().any(|c| c.item.as_str() == name) {
+            if self.constants.contains(name) {
                 self.push(Diagnostic::warning(
                     DiagnosticKind::Duplicate {
                         what: "object".into(),
@@ -818,12 +827,27 @@ impl<'a> Checker<'a> {
                 continue;
             };
             if let Some(parameter) = parameters.get(index) {
-                if !self.fits(&found, &type_set(&parameter.ty)) {
-                    self.push(type_error(&arg.text, &parameter.ty, &found, arg.span, head));
+                if !self.fits(found, type_set(&parameter.ty)) {
+                    self.push(type_error(&arg.text, &parameter.ty, found, arg.span, head));
                 }
             }
         }
     }
+}
+
+/// Every type reachable from `start` through parent links, `start` excluded unless on a cycle.
+fn proper_ancestors<'a>(
+    parents: &HashMap<&'a str, Vec<&'a str>>,
+    start: &'a str,
+) -> HashSet<&'a str> {
+    let mut ancestors = HashSet::default();
+    let mut pending: Vec<&str> = parents.get(start).cloned().unwrap_or_default();
+    while let Some(ty) = pending.pop() {
+        if ancestors.insert(ty) {
+            pending.extend(parents.get(ty).into_iter().flatten());
+        }
+    }
+    ancestors
 }
 
 /// The scope `outer` extended with `variables`.
@@ -870,13 +894,16 @@ fn arity_error(head: &Name, expected: usize, found: usize, span: Span) -> Diagno
 fn type_error(
     argument: &str,
     expected: &Type,
-    found: &[&str],
+    found: &[Name],
     span: Span,
     head: &Name,
 ) -> Diagnostic {
     let found = match found {
-        [one] => (*one).to_string(),
-        many => format!("(either {})", many.join(" ")),
+        [one] => one.text.clone(),
+        many => format!(
+            "(either {})",
+            many.iter().map(Name::as_str).collect::<Vec<_>>().join(" ")
+        ),
     };
     Diagnostic::error(
         DiagnosticKind::WrongType {
