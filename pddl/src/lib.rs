@@ -37,8 +37,10 @@ pub mod ast;
 pub mod check;
 pub mod diagnostic;
 pub mod parse;
+pub mod plan;
 pub mod print;
 pub mod requirement;
+pub mod validate;
 
 pub use ast::{Domain, PddlFile, Problem};
 pub use check::{check_domain, check_problem};

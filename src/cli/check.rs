@@ -1,32 +1,9 @@
 //! `apf check FILE...`: parse and check domains and problems, print `ok` or the diagnostics.
 
-use super::diagnostics::render;
 use super::exit;
-use apf_pddl::{check_domain, check_problem, parse, Diagnostic, Domain, PddlFile, SourceFile};
+use super::input::{load, print_diagnostics, Loaded};
+use apf_pddl::{check_domain, check_problem, Diagnostic, Domain, PddlFile, SourceFile};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-
-/// A file read and parsed, or the reason it could not be.
-struct Loaded {
-    source: SourceFile,
-    parsed: Result<PddlFile, Diagnostic>,
-}
-
-fn load(path: &Path) -> Result<Loaded, String> {
-    let bytes =
-        std::fs::read(path).map_err(|error| format!("{}: cannot read: {error}", path.display()))?;
-    let name = path.display().to_string();
-    Ok(match SourceFile::from_bytes(name, bytes) {
-        Ok(source) => {
-            let parsed = parse(&source.text);
-            Loaded { source, parsed }
-        }
-        Err((source, diagnostic)) => Loaded {
-            source,
-            parsed: Err(diagnostic),
-        },
-    })
-}
 
 /// The domain file Fast Downward's driver would pair with `problem`.
 fn sibling_domain(problem: &Path) -> Option<PathBuf> {
@@ -44,10 +21,7 @@ fn sibling_domain(problem: &Path) -> Option<PathBuf> {
 
 /// Prints each diagnostic; returns how many errors and warnings there were.
 fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) -> (usize, usize) {
-    let text: Arc<str> = Arc::from(source.text.as_str());
-    for diagnostic in diagnostics {
-        eprint!("{}", render(diagnostic, source, &text));
-    }
+    print_diagnostics(source, diagnostics);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
     let warnings = diagnostics.len() - errors;
     let plural = |n: usize| if n == 1 { "" } else { "s" };

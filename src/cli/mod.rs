@@ -2,6 +2,8 @@
 
 mod check;
 mod diagnostics;
+mod input;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -11,6 +13,8 @@ use std::process::ExitCode;
 pub mod exit {
     /// Success.
     pub const SUCCESS: u8 = 0;
+    /// A negative verdict (`validate`: the plan is invalid).
+    pub const INVALID: u8 = 1;
     /// Bad command-line usage (clap uses this code too).
     pub const USAGE: u8 = 2;
     /// Unreadable file, PDDL syntax or semantic error.
@@ -44,6 +48,22 @@ enum Command {
         #[arg(long)]
         deny_warnings: bool,
     },
+    /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
+    ///
+    /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
+    /// negative and disjunctive preconditions, quantifiers, equality, conditional effects,
+    /// action costs, derived predicates). Exit 0 valid, 1 invalid, 31 bad input.
+    Validate {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// The plan, in IPC format: one `(action arg ...)` per line.
+        plan: PathBuf,
+        /// Print the facts each step adds and deletes.
+        #[arg(long, short)]
+        verbose: bool,
+    },
 }
 
 /// Parses the command line and runs the subcommand; returns the process exit code.
@@ -64,6 +84,12 @@ pub fn run() -> ExitCode {
             files,
             deny_warnings,
         } => check::run(&files, deny_warnings),
+        Command::Validate {
+            domain,
+            problem,
+            plan,
+            verbose,
+        } => validate::run(&domain, &problem, &plan, verbose),
     };
     ExitCode::from(code)
 }

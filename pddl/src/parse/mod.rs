@@ -13,6 +13,8 @@ mod fast;
 mod pest_tree;
 mod structure;
 
+pub(crate) use pest_tree::plan;
+
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, DiagnosticKind};
 

@@ -15,6 +15,40 @@ struct PddlParser;
 
 type Result<T> = std::result::Result<T, Diagnostic>;
 
+/// Parses an IPC plan with the grammar's `plan_file` rule.
+pub(crate) fn plan(text: &str) -> Result<crate::plan::Plan> {
+    let pairs =
+        PddlParser::parse(Rule::plan_file, text).map_err(|error| syntax_error(text, error))?;
+    let mut steps = Vec::new();
+    for step in pairs.filter(|pair| pair.as_rule() == Rule::plan_step) {
+        let span = span(&step);
+        let mut time = None;
+        let mut duration = None;
+        let mut names = Vec::new();
+        for part in step.into_inner() {
+            match part.as_rule() {
+                Rule::plan_time => {
+                    let text = part.as_str().trim_end_matches(':');
+                    time = Some(super::number_value(text, span_of(&part))?);
+                }
+                Rule::plan_open => {}
+                Rule::plan_duration => duration = Some(number(first(part))?),
+                _ => names.push(name(part)),
+            }
+        }
+        let mut names = names.into_iter();
+        let Some(action) = names.next() else { continue };
+        steps.push(crate::plan::PlanStep {
+            action,
+            args: names.collect(),
+            time,
+            duration,
+            span,
+        });
+    }
+    Ok(crate::plan::Plan { steps })
+}
+
 /// Parses a domain or a problem with the grammar.
 pub(super) fn parse(text: &str) -> Result<PddlFile> {
     let top = parse_rule(text, Rule::pddl_file)?;
@@ -110,6 +144,9 @@ fn describe_rule(rule: Rule) -> &'static str {
         goal => "`(:goal ...)`",
         metric => "`(:metric ...)`",
         optimization => "`minimize` or `maximize`",
+        plan_step | plan_open => "a plan step `(action arg ...)`",
+        plan_time => "a timestamp `N:`",
+        plan_duration => "a duration `[N]`",
         _ => "valid PDDL",
     }
 }

@@ -1,0 +1,75 @@
+//! `apf validate`: verdicts, exit codes and messages for people, as snapshots.
+//!
+//! Fixtures: `domains/blocks.pddl`, `problems/blocks-reverse-stack.pddl` and the plans in
+//! `tests/fixtures/plans/`. Update snapshots after a deliberate change with
+//! `INSTA_UPDATE=always cargo test --test validate` and review the diff.
+
+use std::path::Path;
+use std::process::Command;
+
+/// Runs `apf validate` on the bundled blocks task and `plan`; returns "exit N", stdout, stderr.
+fn apf_validate(plan: &str, verbose: bool) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_apf"));
+    command
+        .current_dir(root)
+        .env("NO_COLOR", "1")
+        .arg("validate");
+    if verbose {
+        command.arg("--verbose");
+    }
+    let output = command
+        .args(["domains/blocks.pddl", "problems/blocks-reverse-stack.pddl"])
+        .arg(format!("tests/fixtures/plans/{plan}"))
+        .output()
+        .expect("the apf binary runs");
+    format!(
+        "exit {}\n--- stdout\n{}--- stderr\n{}",
+        output
+            .status
+            .code()
+            .map_or("signal".to_string(), |code| code.to_string()),
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
+
+macro_rules! plan_case {
+    ($test:ident, $plan:literal, $verbose:literal, $exit:literal) => {
+        #[test]
+        fn $test() {
+            let output = apf_validate($plan, $verbose);
+            assert!(
+                output.starts_with(concat!("exit ", $exit, "\n")),
+                "{output}"
+            );
+            insta::assert_snapshot!(stringify!($test), output);
+        }
+    };
+}
+
+plan_case!(valid_plan_exits_0, "reverse.plan", false, "0");
+plan_case!(verbose_lists_state_changes, "reverse.plan", true, "0");
+plan_case!(
+    failing_precondition_exits_1,
+    "skips-a-step.plan",
+    false,
+    "1"
+);
+plan_case!(unmet_goal_exits_1, "stops-short.plan", false, "1");
+plan_case!(
+    unknown_object_is_bad_input,
+    "unknown-object.plan",
+    false,
+    "31"
+);
+plan_case!(
+    plan_for_another_domain_is_bad_input,
+    "other-domain.plan",
+    false,
+    "31"
+);
+plan_case!(truncated_plan_is_bad_input, "truncated.plan", false, "31");
+plan_case!(garbage_is_bad_input, "garbage.plan", false, "31");
+plan_case!(empty_file_is_bad_input, "empty.plan", false, "31");
+plan_case!(missing_plan_file_is_bad_input, "no-such.plan", false, "31");
