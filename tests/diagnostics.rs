@@ -5,27 +5,15 @@
 //! Update snapshots after a deliberate change with `INSTA_UPDATE=always cargo test --test diagnostics`
 //! and review the diff.
 
-use std::path::Path;
 use std::process::Command;
 
-/// Runs `apf check ARGS` in the fixture folder; returns "exit N", stdout and stderr.
+mod common;
+
+/// Runs `apf check ARGS` in the fixture folder.
 fn apf_check(args: &[&str]) -> String {
-    let output = Command::new(env!("CARGO_BIN_EXE_apf"))
-        .arg("check")
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/mistakes"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("the apf binary runs");
-    format!(
-        "exit {}\n--- stdout\n{}--- stderr\n{}",
-        output
-            .status
-            .code()
-            .map_or("signal".to_string(), |code| code.to_string()),
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    )
+    let mut all = vec!["check"];
+    all.extend_from_slice(args);
+    common::run_apf("tests/fixtures/mistakes", &all)
 }
 
 macro_rules! mistake {

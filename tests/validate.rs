@@ -4,34 +4,21 @@
 //! `tests/fixtures/plans/`. Update snapshots after a deliberate change with
 //! `INSTA_UPDATE=always cargo test --test validate` and review the diff.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
 /// Runs `apf validate` on the bundled blocks task and `plan`; returns "exit N", stdout, stderr.
 fn apf_validate(plan: &str, verbose: bool) -> String {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut command = Command::new(env!("CARGO_BIN_EXE_apf"));
-    command
-        .current_dir(root)
-        .env("NO_COLOR", "1")
-        .arg("validate");
+    let plan = format!("tests/fixtures/plans/{plan}");
+    let mut args = vec!["validate"];
     if verbose {
-        command.arg("--verbose");
+        args.push("--verbose");
     }
-    let output = command
-        .args(["domains/blocks.pddl", "problems/blocks-reverse-stack.pddl"])
-        .arg(format!("tests/fixtures/plans/{plan}"))
-        .output()
-        .expect("the apf binary runs");
-    format!(
-        "exit {}\n--- stdout\n{}--- stderr\n{}",
-        output
-            .status
-            .code()
-            .map_or("signal".to_string(), |code| code.to_string()),
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    )
+    args.extend([
+        "domains/blocks.pddl",
+        "problems/blocks-reverse-stack.pddl",
+        &plan,
+    ]);
+    common::run_apf(".", &args)
 }
 
 macro_rules! plan_case {

@@ -6,9 +6,11 @@
 //! parser and pyperplan's parser in `benches/compare_parsers.py`; the README's table puts the
 //! figures side by side.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
 
 /// Domain folder and problem file: the largest problem of each of these domains.
 pub const PAIRS: &[(&str, &str)] = &[
@@ -20,21 +22,11 @@ pub const PAIRS: &[(&str, &str)] = &[
     ("assembly", "prob30.pddl"),
 ];
 
-fn benchmarks_dir() -> PathBuf {
-    std::env::var_os("APF_BENCHMARKS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmarks"))
-}
-
 fn parse_benchmarks(c: &mut Criterion) {
-    let dir = benchmarks_dir();
-    if !dir.is_dir() {
-        eprintln!(
-            "!!!! SKIPPED: no benchmark folder at {} (set APF_BENCHMARKS)",
-            dir.display()
-        );
+    // The shared helper says loudly when the folder is absent.
+    let Some(dir) = common::benchmarks_dir() else {
         return;
-    }
+    };
     let mut group = c.benchmark_group("parse");
     for (folder, problem_file) in PAIRS {
         let read = |name: &str| {

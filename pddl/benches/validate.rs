@@ -8,17 +8,14 @@
 use apf_pddl::plan::parse_plan;
 use apf_pddl::validate::validate;
 use apf_pddl::{parse_domain, parse_problem};
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const STEPS: usize = 1000;
-
-fn benchmarks_dir() -> PathBuf {
-    std::env::var_os("APF_BENCHMARKS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmarks"))
-}
 
 /// Fast Downward's plan for `problem`, from the VAL verdicts file.
 fn fast_downward_plan(problem: &str) -> String {
@@ -42,14 +39,10 @@ fn padded(problem: &str, undo_pair: [&str; 2]) -> String {
 }
 
 fn validate_benchmarks(c: &mut Criterion) {
-    let dir = benchmarks_dir();
-    if !dir.is_dir() {
-        eprintln!(
-            "!!!! SKIPPED: no benchmark folder at {} (set APF_BENCHMARKS)",
-            dir.display()
-        );
+    // The shared helper says loudly when the folder is absent.
+    let Some(dir) = common::benchmarks_dir() else {
         return;
-    }
+    };
     let mut group = c.benchmark_group("validate");
     for (problem, undo_pair) in [
         (
