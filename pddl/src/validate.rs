@@ -253,7 +253,7 @@ struct Validator<'a> {
     predicate_names: Vec<&'a str>,
     actions: HashMap<&'a str, &'a Action>,
     /// Initial values of numeric fluents.
-    values: HashMap<(&'a str, Vec<ObjectId>), f64>,
+    values: HashMap<FluentKey<'a>, f64>,
     /// The derived predicates' rules, grouped by stratum, lowest first.
     strata: Option<Vec<Vec<&'a DerivedPredicate>>>,
     derived: HashSet<&'a str>,
@@ -261,10 +261,14 @@ struct Validator<'a> {
     general_cost: bool,
 }
 
-/// A state: the basic facts that hold, and the derived facts they imply.
-struct State {
+/// A numeric fluent: function name and argument objects.
+type FluentKey<'a> = (&'a str, Vec<ObjectId>);
+
+/// A state: the basic facts that hold, the derived facts they imply, and the numeric fluents.
+struct State<'a> {
     facts: HashSet<Fact>,
     derived: HashSet<Fact>,
+    values: HashMap<FluentKey<'a>, f64>,
 }
 
 impl<'a> Validator<'a> {
@@ -362,7 +366,13 @@ impl<'a> Validator<'a> {
         let mut state = State {
             facts: HashSet::default(),
             derived: HashSet::default(),
+            values: self.values.clone(),
         };
+        // Fast Downward's convention: `(total-cost)` starts at 0 unless `:init` says otherwise.
+        state
+            .values
+            .entry(("total-cost", Vec::new()))
+            .or_insert(0.0);
         for element in &self.problem.init {
             if let InitElement::Atom(atom) = element {
                 if let Some(fact) = self.ground_fact(&atom.predicate, &atom.args) {
@@ -371,11 +381,6 @@ impl<'a> Validator<'a> {
             }
         }
         self.derive(&mut state);
-        let mut total_cost = self
-            .values
-            .get(&("total-cost", Vec::new()))
-            .copied()
-            .unwrap_or(0.0);
         for (index, step) in plan.steps.iter().enumerate() {
             let number = index + 1;
             let text = step.to_string();
@@ -410,8 +415,10 @@ impl<'a> Validator<'a> {
                     });
                 }
             }
-            total_cost += changes.cost;
             let step_cost = if self.general_cost { changes.cost } else { 1.0 };
+            for (key, amount) in changes.increases {
+                *state.values.entry(key).or_insert(0.0) += amount;
+            }
             let (added, deleted) = self.apply(&mut state, changes.adds, changes.deletes);
             if let Some(trace) = trace.as_deref_mut() {
                 trace.push(StepChanges {
@@ -430,7 +437,7 @@ impl<'a> Validator<'a> {
             });
         }
         let cost = if self.general_cost {
-            Cost::General(self.metric_value(total_cost))
+            Cost::General(self.metric_value(&state))
         } else {
             Cost::Unit(plan.steps.len())
         };
@@ -440,11 +447,12 @@ impl<'a> Validator<'a> {
         }
     }
 
-    /// The metric's value at the end, given the accumulated total cost.
-    fn metric_value(&self, total_cost: f64) -> f64 {
+    /// The metric's value in the final state (the total cost when there is no metric).
+    fn metric_value(&self, state: &State<'a>) -> f64 {
+        let total_cost = state.values[&("total-cost", Vec::new())];
         match &self.problem.metric {
             Some(metric) => self
-                .numeric_value(&metric.expression, &Vec::new(), Some(total_cost))
+                .numeric_value(&metric.expression, &Vec::new(), state)
                 .unwrap_or(total_cost),
             None => total_cost,
         }
@@ -663,7 +671,7 @@ impl<'a> Validator<'a> {
         effect: &'a Effect,
         bindings: &mut Bindings<'a>,
         state: &State,
-        changes: &mut Changes,
+        changes: &mut Changes<'a>,
     ) -> Result<(), String> {
         match effect {
             Effect::And { effects, .. } => {
@@ -690,45 +698,55 @@ impl<'a> Validator<'a> {
             Effect::Increase {
                 function, amount, ..
             } => {
-                if function.function.as_str() == "total-cost" {
-                    changes.cost += self.numeric_value(amount, bindings, None)?;
+                let amount = self.numeric_value(amount, bindings, state)?;
+                let key = self.fluent_key(function, bindings);
+                if !state.values.contains_key(&key) {
+                    return Err(self.fluent_text(&key));
                 }
+                if key.0 == "total-cost" {
+                    changes.cost += amount;
+                }
+                changes.increases.push((key, amount));
             }
         }
         Ok(())
     }
 
-    /// The value of a numeric expression from the initial values (numeric fluents are static).
+    fn fluent_key(&self, term: &'a FunctionTerm, bindings: &Bindings<'_>) -> FluentKey<'a> {
+        let args: Option<Vec<ObjectId>> = term
+            .args
+            .iter()
+            .map(|arg| self.term_object(arg, bindings))
+            .collect();
+        (term.function.as_str(), args.unwrap_or_default())
+    }
+
+    fn fluent_text(&self, key: &FluentKey<'_>) -> String {
+        let mut text = format!("({}", key.0);
+        for &id in &key.1 {
+            text.push(' ');
+            text.push_str(self.object_names[id as usize]);
+        }
+        text.push(')');
+        text
+    }
+
+    /// The value of a numeric expression in `state`; the ground term without a value is the error.
     fn numeric_value(
         &self,
-        expression: &NumericExpression,
+        expression: &'a NumericExpression,
         bindings: &Bindings<'_>,
-        total_cost: Option<f64>,
+        state: &State<'a>,
     ) -> Result<f64, String> {
         match expression {
             NumericExpression::Number { value, .. } => Ok(*value),
             NumericExpression::Function(term) => {
-                if let (Some(cost), "total-cost") = (total_cost, term.function.as_str()) {
-                    return Ok(cost);
-                }
-                let args: Option<Vec<ObjectId>> = term
-                    .args
-                    .iter()
-                    .map(|arg| self.term_object(arg, bindings))
-                    .collect();
-                let key = (term.function.as_str(), args.unwrap_or_default());
-                self.values.get(&key).copied().ok_or_else(|| {
-                    let names: Vec<&str> = key
-                        .1
-                        .iter()
-                        .map(|&id| self.object_names[id as usize])
-                        .collect();
-                    if names.is_empty() {
-                        format!("({})", term.function)
-                    } else {
-                        format!("({} {})", term.function, names.join(" "))
-                    }
-                })
+                let key = self.fluent_key(term, bindings);
+                state
+                    .values
+                    .get(&key)
+                    .copied()
+                    .ok_or_else(|| self.fluent_text(&key))
             }
             NumericExpression::Operation {
                 operator,
@@ -736,8 +754,8 @@ impl<'a> Validator<'a> {
                 right,
                 ..
             } => {
-                let left = self.numeric_value(left, bindings, total_cost)?;
-                let right = self.numeric_value(right, bindings, total_cost)?;
+                let left = self.numeric_value(left, bindings, state)?;
+                let right = self.numeric_value(right, bindings, state)?;
                 Ok(match operator {
                     ArithmeticOperator::Add => left + right,
                     ArithmeticOperator::Subtract => left - right,
@@ -821,9 +839,12 @@ impl<'a> Validator<'a> {
 }
 
 #[derive(Default)]
-struct Changes {
+struct Changes<'a> {
     adds: Vec<Fact>,
     deletes: Vec<Fact>,
+    /// Increases of numeric fluents, each computed in the state before the action.
+    increases: Vec<(FluentKey<'a>, f64)>,
+    /// The part of them that goes to `(total-cost)`.
     cost: f64,
 }
 

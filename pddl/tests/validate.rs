@@ -240,3 +240,32 @@ fn bad_plans_are_located_errors() {
         assert!(error.span.start <= garbage.len());
     }
 }
+
+#[test]
+fn numeric_fluents_accumulate_and_the_metric_sees_them() {
+    let domain = parse_domain(
+        "(define (domain meter) (:requirements :numeric-fluents :action-costs)
+           (:predicates (done)) (:functions (total-cost) (energy) - number)
+           (:action work :effect (and (done) (increase (energy) 3) (increase (total-cost) 1))))",
+    )
+    .unwrap();
+    let problem = |init: &str| {
+        parse_problem(&format!(
+            "(define (problem p) (:domain meter) (:init {init}) (:goal (done))
+               (:metric minimize (+ (total-cost) (* 2 (energy)))))"
+        ))
+        .unwrap()
+    };
+    let plan = parse_plan("(work)\n(work)").unwrap();
+    assert_eq!(
+        validate(&domain, &problem("(= (energy) 0)"), &plan),
+        Verdict::Valid {
+            cost: Cost::General(14.0),
+            steps: 2
+        }
+    );
+    assert_eq!(
+        validate(&domain, &problem(""), &plan).to_string(),
+        "step 1 `(work)`: `(energy)` has no value in `:init`"
+    );
+}
