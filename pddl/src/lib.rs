@@ -36,10 +36,15 @@
 pub mod ast;
 pub mod check;
 pub mod diagnostic;
+pub mod ground;
+pub mod heuristics;
 pub mod parse;
 pub mod plan;
+pub mod planner;
 pub mod print;
 pub mod requirement;
+pub mod search;
+pub mod task;
 pub mod validate;
 
 pub use ast::{Domain, PddlFile, Problem};

@@ -1,0 +1,119 @@
+//! Grounding: from a lifted PDDL domain and problem to the [`Task`] search works on.
+//!
+//! Three steps, as in Fast Downward's translator. [`normalize`] brings every action into
+//! schemas with conjunctive preconditions and literal effects. [`reachability`] computes, as a
+//! Datalog-style fixpoint over the relaxed task (deletes and negative conditions ignored), which
+//! facts can ever become true and which schema bindings can ever apply; no parameter tuple is
+//! enumerated blindly. [`instantiate`] builds the ground operators of those bindings only, with
+//! static facts (predicates no action changes) folded away, and numbers the facts.
+//!
+//! ```
+//! use apf_pddl::{ground::ground, parse_domain, parse_problem};
+//! let domain = parse_domain("(define (domain d) (:requirements :typing) (:types room)
+//!     (:predicates (at ?r - room) (door ?a ?b - room))
+//!     (:action go :parameters (?a ?b - room) :precondition (and (at ?a) (door ?a ?b))
+//!        :effect (and (at ?b) (not (at ?a)))))").unwrap();
+//! let problem = parse_problem("(define (problem p) (:domain d) (:objects r1 r2 r3 - room)
+//!     (:init (at r1) (door r1 r2) (door r2 r1)) (:goal (at r2)))").unwrap();
+//! let grounded = ground(&domain, &problem).unwrap();
+//! // r3 is unreachable: no fact (at r3), no operator into it.
+//! assert_eq!(grounded.task.facts, ["(at r1)", "(at r2)"]);
+//! assert_eq!(grounded.task.operators.len(), 2);
+//! ```
+
+mod instantiate;
+mod normalize;
+mod objects;
+mod reachability;
+
+use crate::ast::{Domain, Problem};
+use crate::task::Task;
+use rustc_hash::FxHashMap as HashMap;
+use serde::Serialize;
+
+/// Why a task cannot be grounded.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum GroundError {
+    /// A name the checker would have reported (run [`check_problem`](crate::check_problem)).
+    #[error("`{0}` is not declared")]
+    Unbound(String),
+    /// A construct the planner does not handle.
+    #[error("not supported by the planner: {0}")]
+    Unsupported(String),
+    /// A formula whose disjunctive normal form is too large.
+    #[error("a precondition or goal has more than {0} disjuncts in disjunctive normal form")]
+    TooDisjunctive(usize),
+    /// An action cost that is not a non-negative integer, or has no value.
+    #[error("action `{action}` costs {cost}: costs must be non-negative integers, as Fast Downward requires")]
+    BadCost {
+        /// The ground action.
+        action: String,
+        /// What its cost came to.
+        cost: String,
+    },
+}
+
+/// Sizes of the grounded task, for reports and comparisons with Fast Downward's translator.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct GroundStats {
+    /// Schemas after normalization: one per action, and the goal's.
+    pub schemas: usize,
+    /// Relaxed-reachable atoms, static ones included.
+    pub reachable_atoms: usize,
+    /// Facts of the task (reachable atoms of predicates some action changes).
+    pub facts: usize,
+    /// Ground operators.
+    pub operators: usize,
+}
+
+/// A grounded task and its sizes.
+#[derive(Clone, Debug)]
+pub struct Grounded {
+    /// The task.
+    pub task: Task,
+    /// Its sizes.
+    pub stats: GroundStats,
+    /// Whether the goal was found unreachable already while grounding (the task is unsolvable).
+    pub goal_unreachable: bool,
+}
+
+/// The artificial fact the goal schemas add when the goal is not a plain conjunction.
+const GOAL_PREDICATE: &str = "apf-goal-reached";
+
+/// Grounds `problem` of `domain`. Derived predicates are not supported by the planner yet.
+pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, GroundError> {
+    if !domain.derived.is_empty() {
+        return Err(GroundError::Unsupported(
+            "derived predicates (`:derived`); `apf validate` handles them, the planner does not yet".into(),
+        ));
+    }
+    let universe = objects::Universe::new(domain, problem);
+    let mut predicates: HashMap<String, u32> = HashMap::default();
+    let mut predicate_names = Vec::new();
+    for predicate in domain
+        .predicates
+        .iter()
+        .map(|p| p.name.text.as_str())
+        .chain([GOAL_PREDICATE])
+    {
+        predicates.entry(predicate.to_string()).or_insert_with(|| {
+            predicate_names.push(predicate.to_string());
+            (predicate_names.len() - 1) as u32
+        });
+    }
+    let mut normalizer = normalize::Normalizer::new(&universe, &predicates);
+    let mut schemas = Vec::new();
+    for action in &domain.actions {
+        schemas.push(normalizer.action(action)?);
+    }
+    schemas.push(normalizer.goal(&problem.goal, predicates[GOAL_PREDICATE])?);
+    let reachable = reachability::explore(&schemas, &universe, problem, &predicates)?;
+    instantiate::build(
+        &schemas,
+        &universe,
+        problem,
+        &predicate_names,
+        predicates[GOAL_PREDICATE],
+        reachable,
+    )
+}

@@ -1,0 +1,81 @@
+//! h_FF: the cost of a relaxed plan built backwards from the goal through h_add's best
+//! supporters; its operators applicable in the state are the preferred operators.
+
+use super::relaxed::{Combine, Relaxation};
+use super::Heuristic;
+use crate::task::{OperatorId, Task};
+
+/// See the [module](self).
+pub struct Ff<'t> {
+    task: &'t Task,
+    relaxation: Relaxation,
+    preferred: Vec<OperatorId>,
+    marked: Vec<bool>,
+    in_plan: Vec<bool>,
+}
+
+impl<'t> Ff<'t> {
+    /// The heuristic for `task`.
+    pub fn new(task: &'t Task) -> Self {
+        let relaxation = Relaxation::new(task);
+        Ff {
+            task,
+            marked: vec![false; relaxation.fact_count()],
+            in_plan: vec![false; task.operators.len()],
+            relaxation,
+            preferred: Vec::new(),
+        }
+    }
+}
+
+impl Heuristic for Ff<'_> {
+    fn evaluate(&mut self, state: &[u64]) -> Option<u64> {
+        self.preferred.clear();
+        self.relaxation.explore(state, Combine::Add)?;
+        self.marked.iter_mut().for_each(|m| *m = false);
+        let mut plan = Vec::new();
+        let mut pending: Vec<usize> = self.relaxation.goal_facts().to_vec();
+        while let Some(fact) = pending.pop() {
+            if std::mem::replace(&mut self.marked[fact], true) {
+                continue;
+            }
+            let Some(unary) = self.relaxation.supporter(fact) else {
+                continue;
+            };
+            let unary = self.relaxation.unary(unary);
+            pending.extend(unary.precondition.iter().copied());
+            let operator = unary.operator;
+            if !self.in_plan[operator.index()] {
+                self.in_plan[operator.index()] = true;
+                plan.push(operator);
+                if unary
+                    .precondition
+                    .iter()
+                    .all(|&f| self.relaxation.cost(f) == Some(0))
+                {
+                    self.preferred.push(operator);
+                }
+            }
+        }
+        let cost = plan
+            .iter()
+            .map(|op| self.task.operators[op.index()].cost)
+            .sum();
+        for op in &plan {
+            self.in_plan[op.index()] = false;
+        }
+        // A relaxed plan's operators count only if applicable (conditions may add facts).
+        let task = self.task;
+        self.preferred
+            .retain(|op| task.is_applicable(&task.operators[op.index()], state));
+        Some(cost)
+    }
+
+    fn preferred_operators(&self) -> &[OperatorId] {
+        &self.preferred
+    }
+
+    fn is_admissible(&self) -> bool {
+        false
+    }
+}

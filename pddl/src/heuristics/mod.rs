@@ -1,0 +1,126 @@
+//! Heuristics: estimates of the cost from a state to the goal, one file each.
+//!
+//! | name | what | admissible |
+//! |---|---|---|
+//! | [`blind`] | 0 at the goal, else the cheapest operator's cost | yes |
+//! | [`goal_count`] | goals not yet true | no |
+//! | [`hmax`] | relaxed cost of the costliest goal (Bonet & Geffner) | yes |
+//! | [`hadd`] | sum of the goals' relaxed costs | no |
+//! | [`ff`] | cost of a relaxed plan from `hadd`'s best supporters, with preferred operators (Hoffmann & Nebel) | no |
+//! | [`lmcut`] | landmark cut (Helmert & Domshlak 2009) | yes |
+//!
+//! The relaxation ignores deletes and negative conditions. Conditional effects enter the
+//! relaxation as one unary operator per effect with the effect's condition added to the
+//! precondition; LM-cut refuses tasks with conditional effects (as Fast Downward's does).
+//! A heuristic returns `None` for a state from which the goal is unreachable even relaxed: such a
+//! dead end is safe to prune.
+
+pub mod blind;
+pub mod ff;
+pub mod goal_count;
+pub mod hadd;
+pub mod hmax;
+pub mod lmcut;
+mod relaxed;
+
+use crate::task::{OperatorId, Task};
+use std::fmt;
+use std::str::FromStr;
+
+/// An estimate of the cost to the goal.
+pub trait Heuristic {
+    /// The estimate for `state`, `None` when the goal is unreachable from it.
+    fn evaluate(&mut self, state: &[u64]) -> Option<u64>;
+
+    /// Operators the last evaluation recommends (applicable in that state); empty for most.
+    fn preferred_operators(&self) -> &[OperatorId] {
+        &[]
+    }
+
+    /// Whether the estimate never exceeds the true cost.
+    fn is_admissible(&self) -> bool;
+}
+
+/// Which heuristic to use, by the names the CLI takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeuristicKind {
+    /// [`blind`]
+    Blind,
+    /// [`goal_count`]
+    GoalCount,
+    /// [`hmax`]
+    HMax,
+    /// [`hadd`]
+    HAdd,
+    /// [`ff`]
+    Ff,
+    /// [`lmcut`]
+    LmCut,
+}
+
+impl HeuristicKind {
+    /// Every heuristic, in the table's order.
+    pub const ALL: [HeuristicKind; 6] = [
+        HeuristicKind::Blind,
+        HeuristicKind::GoalCount,
+        HeuristicKind::HMax,
+        HeuristicKind::HAdd,
+        HeuristicKind::Ff,
+        HeuristicKind::LmCut,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            HeuristicKind::Blind => "blind",
+            HeuristicKind::GoalCount => "goal-count",
+            HeuristicKind::HMax => "hmax",
+            HeuristicKind::HAdd => "hadd",
+            HeuristicKind::Ff => "ff",
+            HeuristicKind::LmCut => "lmcut",
+        }
+    }
+
+    /// The heuristic for `task`.
+    pub fn build<'t>(self, task: &'t Task) -> Result<Box<dyn Heuristic + 't>, HeuristicError> {
+        Ok(match self {
+            HeuristicKind::Blind => Box::new(blind::Blind::new(task)),
+            HeuristicKind::GoalCount => Box::new(goal_count::GoalCount::new(task)),
+            HeuristicKind::HMax => Box::new(hmax::HMax::new(task)),
+            HeuristicKind::HAdd => Box::new(hadd::HAdd::new(task)),
+            HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
+            HeuristicKind::LmCut => Box::new(lmcut::LmCut::new(task)?),
+        })
+    }
+}
+
+impl fmt::Display for HeuristicKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for HeuristicKind {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        HeuristicKind::ALL
+            .into_iter()
+            .find(|kind| kind.name() == text)
+            .ok_or_else(|| {
+                let names: Vec<&str> = HeuristicKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown heuristic `{text}`; expected one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// Why a heuristic cannot be built for a task.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum HeuristicError {
+    /// LM-cut on a task with conditional effects.
+    #[error("LM-cut does not support conditional effects (as in Fast Downward); use hmax (admissible) or ff")]
+    ConditionalEffects,
+}

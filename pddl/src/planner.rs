@@ -1,0 +1,162 @@
+//! Planning from Rust in a few lines: ground, build the heuristic, search, return an IPC plan.
+//!
+//! ```
+//! use apf_pddl::planner::{solve, Options};
+//! use apf_pddl::{parse_domain, parse_problem, search::Outcome};
+//!
+//! let domain = parse_domain(include_str!("../../domains/blocks.pddl")).unwrap();
+//! let problem = parse_problem(include_str!("../../problems/blocks-reverse-stack.pddl")).unwrap();
+//! let solution = solve(&domain, &problem, &Options::default()).unwrap();
+//! assert_eq!(solution.outcome, Outcome::Solved);
+//! assert_eq!(solution.plan.steps.len(), 4); // unstack, put-down, pick-up, stack
+//! ```
+
+use crate::ast::{Domain, Problem};
+use crate::ground::{ground, GroundError, GroundStats};
+use crate::heuristics::{HeuristicError, HeuristicKind};
+use crate::plan::{Cost, Plan, PlanStep};
+use crate::search::{search, Limits, Outcome, SearchKind, Statistics};
+use crate::task::Task;
+use std::time::{Duration, Instant};
+
+/// How to plan.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The search engine.
+    pub search: SearchKind,
+    /// The heuristic; `None` picks LM-cut, or h_max where the task has conditional effects.
+    pub heuristic: Option<HeuristicKind>,
+    /// Weighted A*'s weight.
+    pub weight: u64,
+    /// Wall-clock limit from the call.
+    pub time_limit: Option<Duration>,
+    /// Resident memory limit in MiB.
+    pub memory_limit_mib: Option<u64>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            search: SearchKind::AStar,
+            heuristic: None,
+            weight: 1,
+            time_limit: None,
+            memory_limit_mib: None,
+        }
+    }
+}
+
+/// Why planning could not start.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PlannerError {
+    /// The task could not be grounded.
+    #[error(transparent)]
+    Ground(#[from] GroundError),
+    /// The heuristic does not apply to the task.
+    #[error(transparent)]
+    Heuristic(#[from] HeuristicError),
+}
+
+/// What planning produced.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// How the search ended.
+    pub outcome: Outcome,
+    /// The plan (empty unless solved).
+    pub plan: Plan,
+    /// Its cost, as the IPC cost line states it.
+    pub cost: Cost,
+    /// The heuristic that was used.
+    pub heuristic: HeuristicKind,
+    /// Grounded task sizes.
+    pub ground: GroundStats,
+    /// Seconds spent grounding.
+    pub grounding_time: f64,
+    /// Search counters.
+    pub statistics: Statistics,
+    /// The grounded task.
+    pub task: Task,
+}
+
+/// Plans for `problem` of `domain`.
+pub fn solve(
+    domain: &Domain,
+    problem: &Problem,
+    options: &Options,
+) -> Result<Solution, PlannerError> {
+    let mut limits = Limits {
+        time: options.time_limit,
+        memory_mib: options.memory_limit_mib,
+        ..Limits::default()
+    };
+    solve_with(domain, problem, options, &mut limits)
+}
+
+/// [`solve`] with caller-provided limits (a start instant, a progress callback).
+pub fn solve_with(
+    domain: &Domain,
+    problem: &Problem,
+    options: &Options,
+    limits: &mut Limits<'_>,
+) -> Result<Solution, PlannerError> {
+    let start = Instant::now();
+    let grounded = ground(domain, problem)?;
+    let grounding_time = start.elapsed().as_secs_f64();
+    let task = grounded.task;
+    let heuristic_kind = options
+        .heuristic
+        .unwrap_or(if task.has_conditional_effects() {
+            HeuristicKind::HMax
+        } else {
+            HeuristicKind::LmCut
+        });
+    let mut heuristic = heuristic_kind.build(&task)?;
+    let result = if grounded.goal_unreachable {
+        crate::search::SearchResult {
+            outcome: Outcome::Unsolvable,
+            plan: Vec::new(),
+            cost: 0,
+            statistics: Statistics::default(),
+        }
+    } else {
+        search(
+            &task,
+            options.search,
+            heuristic.as_mut(),
+            options.weight,
+            limits,
+        )
+    };
+    drop(heuristic);
+    let steps: Vec<PlanStep> = result
+        .plan
+        .iter()
+        .map(|op| &task.operators[op.index()])
+        .filter(|op| !op.artificial)
+        .map(|op| step_of(&op.name))
+        .collect();
+    let cost = if task.unit_cost {
+        Cost::Unit(steps.len())
+    } else {
+        Cost::General(result.cost as f64)
+    };
+    Ok(Solution {
+        outcome: result.outcome,
+        plan: Plan { steps },
+        cost,
+        heuristic: heuristic_kind,
+        ground: grounded.stats,
+        grounding_time,
+        statistics: result.statistics,
+        task,
+    })
+}
+
+/// A plan step from an operator name `(action arg ...)`.
+fn step_of(name: &str) -> PlanStep {
+    let mut words = name
+        .trim_matches(|c| c == '(' || c == ')')
+        .split_whitespace();
+    let action = crate::ast::Name::new(words.next().unwrap_or_default());
+    PlanStep::new(action, words.map(crate::ast::Name::new).collect())
+}

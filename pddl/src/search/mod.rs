@@ -1,0 +1,319 @@
+//! Search engines, one file each, over a grounded [`Task`](crate::task::Task).
+//!
+//! | engine | what | optimal with an admissible heuristic |
+//! |---|---|---|
+//! | [`astar`] | A*: f = g + h, ties toward lower h, reopening | yes |
+//! | [`astar`] with a weight | weighted A*: f = g + w·h | within a factor w |
+//! | [`gbfs`] | eager greedy best-first on h | no |
+//! | [`lazy`] | lazy greedy best-first with preferred operators (Fast Downward's `lazy_greedy`) | no |
+//! | [`bfs`] | breadth-first, no heuristic | in plan length |
+//!
+//! States are packed bitsets stored once in a [`registry::StateRegistry`]; operators applicable
+//! in a state come from [`successors::Successors`]. Every engine honours [`Limits`]: a time
+//! limit and a memory limit checked by the process itself, with Fast Downward's outcomes.
+
+pub mod astar;
+pub mod bfs;
+pub mod gbfs;
+pub mod lazy;
+pub mod registry;
+pub mod successors;
+
+use crate::heuristics::Heuristic;
+use crate::task::{OperatorId, Task};
+use registry::StateId;
+use serde::Serialize;
+use std::fmt;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+/// How a search ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Outcome {
+    /// A plan was found.
+    Solved,
+    /// The reachable space was exhausted: no plan exists.
+    Unsolvable,
+    /// The search ended without a plan and without proof that none exists.
+    Incomplete,
+    /// The time limit ran out.
+    OutOfTime,
+    /// The memory limit was reached.
+    OutOfMemory,
+}
+
+impl Outcome {
+    /// Fast Downward's exit code for the outcome.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Outcome::Solved => 0,
+            Outcome::Unsolvable => 11,
+            Outcome::Incomplete => 12,
+            Outcome::OutOfMemory => 22,
+            Outcome::OutOfTime => 23,
+        }
+    }
+}
+
+/// Counters of a search.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Statistics {
+    /// States expanded.
+    pub expanded: u64,
+    /// Successor states generated.
+    pub generated: u64,
+    /// Heuristic evaluations.
+    pub evaluated: u64,
+    /// Closed states reopened with a cheaper path.
+    pub reopened: u64,
+    /// States the heuristic proved dead ends.
+    pub dead_ends: u64,
+    /// Distinct states registered.
+    pub registered: u64,
+    /// Seconds spent searching.
+    pub search_time: f64,
+    /// Peak resident memory of the process, in KiB, when known.
+    pub peak_memory_kib: Option<u64>,
+}
+
+/// What a search returns.
+#[derive(Clone, Debug)]
+pub struct SearchResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The plan when solved: operators in order.
+    pub plan: Vec<OperatorId>,
+    /// The plan's cost.
+    pub cost: u64,
+    /// Counters.
+    pub statistics: Statistics,
+}
+
+/// What a progress report carries (every few seconds of a long search).
+#[derive(Clone, Debug)]
+pub struct Progress {
+    /// The current f (A*) or best h (greedy) value.
+    pub bound: u64,
+    /// States expanded so far.
+    pub expanded: u64,
+    /// States evaluated so far.
+    pub evaluated: u64,
+    /// Seconds since the search started.
+    pub elapsed: f64,
+}
+
+/// Resource limits and progress reporting of a search.
+pub struct Limits<'a> {
+    /// Wall-clock limit, counted from `start`.
+    pub time: Option<Duration>,
+    /// When the clock started (usually when the process started).
+    pub start: Instant,
+    /// Resident memory limit in MiB.
+    pub memory_mib: Option<u64>,
+    /// Called every [`Limits::progress_interval`].
+    pub progress: Option<&'a mut dyn FnMut(&Progress)>,
+    /// How often to report progress.
+    pub progress_interval: Duration,
+}
+
+impl Default for Limits<'_> {
+    fn default() -> Self {
+        Limits {
+            time: None,
+            start: Instant::now(),
+            memory_mib: None,
+            progress: None,
+            progress_interval: Duration::from_secs(5),
+        }
+    }
+}
+
+/// Checks limits every few expansions, so that the checks cost nothing measurable.
+pub(crate) struct Watch<'l, 'a> {
+    limits: &'l mut Limits<'a>,
+    counter: u32,
+    last_progress: Instant,
+    pub peak_kib: Option<u64>,
+}
+
+impl<'l, 'a> Watch<'l, 'a> {
+    pub fn new(limits: &'l mut Limits<'a>) -> Self {
+        Watch {
+            last_progress: Instant::now(),
+            limits,
+            counter: 0,
+            peak_kib: None,
+        }
+    }
+
+    /// `Some(outcome)` when a limit is hit.
+    pub fn check(&mut self, bound: u64, statistics: &Statistics) -> Option<Outcome> {
+        self.counter += 1;
+        if self.counter % 256 != 0 {
+            return None;
+        }
+        if let Some(limit) = self.limits.time {
+            if self.limits.start.elapsed() >= limit {
+                return Some(Outcome::OutOfTime);
+            }
+        }
+        if let Some(limit) = self.limits.memory_mib {
+            if let Some(resident) = resident_kib() {
+                self.peak_kib = Some(self.peak_kib.unwrap_or(0).max(resident));
+                if resident >= limit * 1024 {
+                    return Some(Outcome::OutOfMemory);
+                }
+            }
+        }
+        if self.last_progress.elapsed() >= self.limits.progress_interval {
+            self.last_progress = Instant::now();
+            let progress = Progress {
+                bound,
+                expanded: statistics.expanded,
+                evaluated: statistics.evaluated,
+                elapsed: self.limits.start.elapsed().as_secs_f64(),
+            };
+            if let Some(report) = self.limits.progress.as_deref_mut() {
+                report(&progress);
+            }
+        }
+        None
+    }
+}
+
+/// The process's resident memory in KiB (Linux `/proc`); `None` elsewhere.
+pub fn resident_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The process's peak resident memory in KiB (Linux `/proc`); `None` elsewhere.
+pub fn peak_resident_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Which search engine to run, by the names the CLI takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SearchKind {
+    /// A*.
+    AStar,
+    /// Weighted A*.
+    WeightedAStar,
+    /// Eager greedy best-first search.
+    Gbfs,
+    /// Lazy greedy best-first search with preferred operators.
+    LazyGbfs,
+    /// Breadth-first search.
+    Bfs,
+}
+
+impl SearchKind {
+    /// Every engine.
+    pub const ALL: [SearchKind; 5] = [
+        SearchKind::AStar,
+        SearchKind::WeightedAStar,
+        SearchKind::Gbfs,
+        SearchKind::LazyGbfs,
+        SearchKind::Bfs,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SearchKind::AStar => "astar",
+            SearchKind::WeightedAStar => "wastar",
+            SearchKind::Gbfs => "gbfs",
+            SearchKind::LazyGbfs => "lazy-gbfs",
+            SearchKind::Bfs => "bfs",
+        }
+    }
+}
+
+impl fmt::Display for SearchKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for SearchKind {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        SearchKind::ALL
+            .into_iter()
+            .find(|kind| kind.name() == text)
+            .ok_or_else(|| {
+                let names: Vec<&str> = SearchKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown search `{text}`; expected one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// Runs the chosen engine. `weight` is used by weighted A* (and must be ≥ 1).
+pub fn search(
+    task: &Task,
+    kind: SearchKind,
+    heuristic: &mut dyn Heuristic,
+    weight: u64,
+    limits: &mut Limits<'_>,
+) -> SearchResult {
+    let start = Instant::now();
+    let mut result = match kind {
+        SearchKind::AStar => astar::search(task, heuristic, 1, limits),
+        SearchKind::WeightedAStar => astar::search(task, heuristic, weight.max(1), limits),
+        SearchKind::Gbfs => gbfs::search(task, heuristic, limits),
+        SearchKind::LazyGbfs => lazy::search(task, heuristic, limits),
+        SearchKind::Bfs => bfs::search(task, limits),
+    };
+    result.statistics.search_time = start.elapsed().as_secs_f64();
+    result.statistics.peak_memory_kib = peak_resident_kib();
+    result
+}
+
+/// Follows parent links from `goal` back to the initial state.
+pub(crate) fn trace_plan(
+    parents: &[(StateId, OperatorId)],
+    goal: StateId,
+    root: StateId,
+) -> Vec<OperatorId> {
+    let mut plan = Vec::new();
+    let mut state = goal;
+    while state != root {
+        let (parent, op) = parents[state.index()];
+        plan.push(op);
+        state = parent;
+    }
+    plan.reverse();
+    plan
+}
+
+/// The result of a search that ended on `outcome` without a plan.
+pub(crate) fn without_plan(outcome: Outcome, statistics: Statistics) -> SearchResult {
+    SearchResult {
+        outcome,
+        plan: Vec::new(),
+        cost: 0,
+        statistics,
+    }
+}
+
+/// The result for a found plan.
+pub(crate) fn with_plan(
+    task: &Task,
+    plan: Vec<OperatorId>,
+    statistics: Statistics,
+) -> SearchResult {
+    let cost = plan.iter().map(|op| task.operators[op.index()].cost).sum();
+    SearchResult {
+        outcome: Outcome::Solved,
+        plan,
+        cost,
+        statistics,
+    }
+}

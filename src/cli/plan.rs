@@ -1,0 +1,146 @@
+//! `apf plan DOMAIN PROBLEM`: ground, search, print an IPC plan (stdout) and statistics (stderr).
+
+use super::exit;
+use super::input::load_task;
+use apf_pddl::heuristics::HeuristicKind;
+use apf_pddl::plan::write_plan;
+use apf_pddl::planner::{solve_with, Options, PlannerError};
+use apf_pddl::search::{Limits, Outcome, Progress, SearchKind};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// What `apf plan` was asked.
+pub struct Request {
+    pub domain: PathBuf,
+    pub problem: PathBuf,
+    pub search: SearchKind,
+    pub heuristic: Option<HeuristicKind>,
+    pub weight: u64,
+    pub time_limit: Option<f64>,
+    pub memory_limit: Option<u64>,
+    pub plan_file: Option<PathBuf>,
+    pub stats_json: Option<PathBuf>,
+}
+
+/// Runs the subcommand; returns the exit code (Fast Downward's: 0, 11, 12, 22, 23; 31 bad input;
+/// 34 unsupported).
+pub fn run(request: &Request) -> u8 {
+    let start = Instant::now();
+    let (domain, problem) = match load_task(&request.domain, &request.problem) {
+        Ok(task) => task,
+        Err(code) => return code,
+    };
+    let options = Options {
+        search: request.search,
+        heuristic: request.heuristic,
+        weight: request.weight,
+        time_limit: request.time_limit.map(Duration::from_secs_f64),
+        memory_limit_mib: request.memory_limit,
+    };
+    let mut report = |progress: &Progress| {
+        eprintln!(
+            "[t={:.1}s] f = {}, {} expanded, {} evaluated",
+            progress.elapsed, progress.bound, progress.expanded, progress.evaluated
+        );
+    };
+    let mut limits = Limits {
+        time: options.time_limit,
+        start,
+        memory_mib: options.memory_limit_mib,
+        progress: Some(&mut report),
+        progress_interval: Duration::from_secs(5),
+    };
+    let solution = match solve_with(&domain, &problem, &options, &mut limits) {
+        Ok(solution) => solution,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return match error {
+                PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
+                | PlannerError::Heuristic(_) => exit::UNSUPPORTED,
+                PlannerError::Ground(_) => exit::INPUT_ERROR,
+            };
+        }
+    };
+    let statistics = &solution.statistics;
+    eprintln!(
+        "grounding: {} facts, {} operators ({} schemas, {} reachable atoms) in {:.3} s",
+        solution.ground.facts,
+        solution.ground.operators,
+        solution.ground.schemas,
+        solution.ground.reachable_atoms,
+        solution.grounding_time
+    );
+    eprintln!("search: {} with {}", request.search, solution.heuristic);
+    eprintln!(
+        "expanded {}, generated {}, evaluated {}, reopened {}, dead ends {}, states {}",
+        statistics.expanded,
+        statistics.generated,
+        statistics.evaluated,
+        statistics.reopened,
+        statistics.dead_ends,
+        statistics.registered
+    );
+    eprintln!(
+        "search time {:.3} s, total time {:.3} s, peak memory {} KiB",
+        statistics.search_time,
+        start.elapsed().as_secs_f64(),
+        statistics
+            .peak_memory_kib
+            .map_or("unknown".to_string(), |kib| kib.to_string())
+    );
+    let outcome = solution.outcome;
+    match outcome {
+        Outcome::Solved => {
+            let text = write_plan(&solution.plan, solution.cost);
+            print!("{text}");
+            eprintln!(
+                "solution found: {} steps, cost {}",
+                solution.plan.steps.len(),
+                solution.cost
+            );
+            if let Some(path) = &request.plan_file {
+                if let Err(error) = std::fs::write(path, &text) {
+                    eprintln!("error: {}: cannot write the plan: {error}", path.display());
+                    return exit::INPUT_ERROR;
+                }
+            }
+        }
+        Outcome::Unsolvable => eprintln!("no plan exists: the reachable state space was exhausted"),
+        Outcome::Incomplete => eprintln!("search ended without a plan (incomplete search)"),
+        Outcome::OutOfTime => eprintln!("time limit reached"),
+        Outcome::OutOfMemory => eprintln!("memory limit reached"),
+    }
+    if let Some(path) = &request.stats_json {
+        if let Err(message) = write_stats(path, request, &solution, start) {
+            eprintln!("error: {message}");
+            return exit::INPUT_ERROR;
+        }
+    }
+    outcome.exit_code()
+}
+
+fn write_stats(
+    path: &Path,
+    request: &Request,
+    solution: &apf_pddl::planner::Solution,
+    start: Instant,
+) -> Result<(), String> {
+    let stats = serde_json::json!({
+        "search": request.search.name(),
+        "heuristic": solution.heuristic.name(),
+        "outcome": solution.outcome,
+        "exit_code": solution.outcome.exit_code(),
+        "plan_length": solution.plan.steps.len(),
+        "plan_cost": match solution.cost {
+            apf_pddl::plan::Cost::Unit(steps) => steps as f64,
+            apf_pddl::plan::Cost::General(cost) => cost,
+        },
+        "grounding": solution.ground,
+        "grounding_time": solution.grounding_time,
+        "search_statistics": solution.statistics,
+        "total_time": start.elapsed().as_secs_f64(),
+    });
+    let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
+    std::fs::write(path, text + "\n")
+        .map_err(|error| format!("{}: cannot write: {error}", path.display()))
+}
