@@ -5,6 +5,9 @@
 
 mod cli;
 
+#[global_allocator]
+static ALLOCATOR: cli::memory::CappedAllocator = cli::memory::CappedAllocator;
+
 fn main() -> std::process::ExitCode {
     cli::run()
 }

@@ -3,6 +3,7 @@
 mod check;
 mod diagnostics;
 mod input;
+pub mod memory;
 mod plan;
 mod validate;
 

@@ -26,6 +26,9 @@ pub struct Request {
 /// 34 unsupported).
 pub fn run(request: &Request) -> u8 {
     let start = Instant::now();
+    if let Some(mib) = request.memory_limit {
+        super::memory::set_limit(mib);
+    }
     let (domain, problem) = match load_task(&request.domain, &request.problem) {
         Ok(task) => task,
         Err(code) => return code,
