@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""Side-by-side planner comparison: apf, Fast Downward and pyperplan on the IPC benchmarks.
+
+    pip install pyperplan up-fast-downward
+    cargo build --release
+    python3 benches/planners.py [--time-limit 60] [--per-domain N] [--domains a,b] [--planners ...] > results.jsonl
+    python3 benches/planners.py --summarize results.jsonl
+
+One run at a time. Configurations (FD's and pyperplan's names):
+  apf-astar-lmcut   apf plan --search astar --heuristic lmcut (hmax where LM-cut refuses)
+  fd-astar-lmcut    fast-downward.py --search "astar(lmcut())"
+  pp-astar-lmcut    PYTHONHASHSEED=0 pyperplan -s astar -H lmcut
+  apf-lazy-ff       apf plan --search lazy-gbfs --heuristic ff
+  fd-lazy-ff        fast-downward.py --evaluator "h=ff()" --search "lazy_greedy([h], preferred=[h])"
+  pp-gbf-hff        PYTHONHASHSEED=0 pyperplan -s gbf -H hff
+Each record: solved, plan cost, expansions, CPU seconds (user + system of the child, translator
+included for FD), wall seconds.
+"""
+
+import argparse
+import collections
+import json
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..")
+APF = os.path.join(ROOT, "target", "release", "apf")
+
+
+def fd_driver():
+    import fast_downward.translate  # noqa: F401
+
+    base = os.path.dirname(os.path.dirname(os.path.dirname(fast_downward.translate.__file__)))
+    return os.path.join(base, "up_fast_downward", "downward", "fast-downward.py")
+
+
+def command(config, domain, problem, limit, work):
+    if config.startswith("apf-"):
+        search, heuristic = {"apf-astar-lmcut": ("astar", None), "apf-lazy-ff": ("lazy-gbfs", "ff")}[config]
+        args = [APF, "plan", domain, problem, "--search", search, "--time-limit", str(limit)]
+        if heuristic:
+            args += ["--heuristic", heuristic]
+        return args, {}
+    if config.startswith("fd-"):
+        search = {
+            "fd-astar-lmcut": ["--search", "astar(lmcut())"],
+            "fd-lazy-ff": ["--evaluator", "h=ff()", "--search", "lazy_greedy([h], preferred=[h])"],
+        }[config]
+        return [sys.executable, fd_driver(), "--overall-time-limit", str(limit), "--plan-file",
+                os.path.join(work, "plan"), domain, problem] + search, {}
+    search = {"pp-astar-lmcut": ["-s", "astar", "-H", "lmcut"], "pp-gbf-hff": ["-s", "gbf", "-H", "hff"]}[config]
+    return ["pyperplan"] + search + [domain, problem], {"PYTHONHASHSEED": "0"}
+
+
+def expansions(config, text):
+    patterns = {"apf": r"expanded (\d+),", "fd-": r"Expanded (\d+) state", "pp-": r"(\d+) Nodes expanded"}
+    for prefix, pattern in patterns.items():
+        if config.startswith(prefix):
+            found = re.findall(pattern, text)
+            return int(found[-1]) if found else None
+    return None
+
+
+def cost(config, text):
+    for pattern in [r"; cost = (\d+)", r"Plan cost: (\d+)", r"Plan length: (\d+)"]:
+        found = re.findall(pattern, text)
+        if found:
+            return int(found[-1])
+    return None
+
+
+def run(config, domain, problem, limit):
+    with tempfile.TemporaryDirectory() as work:
+        args, extra_env = command(config, domain, problem, limit, work)
+        env = dict(os.environ, **extra_env)
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        try:
+            out = subprocess.run(args, cwd=work, env=env, capture_output=True, text=True, timeout=limit + 10)
+            text, code = out.stdout + out.stderr, out.returncode
+        except subprocess.TimeoutExpired as expired:
+            text, code = (expired.stdout or b"").decode(errors="replace"), None
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        if config.startswith("pp-") and os.path.exists(problem + ".soln"):
+            with open(problem + ".soln") as f:
+                text += "\nPlan length: %d\n" % sum(1 for line in f if line.startswith("("))
+            os.unlink(problem + ".soln")
+        solved = code == 0 and cost(config, text) is not None
+        return {"solved": solved, "cost": cost(config, text) if solved else None,
+                "expanded": expansions(config, text) if solved else None,
+                "cpu": round(cpu, 3), "wall": round(wall, 3), "exit": code}
+
+
+def summarize(path):
+    rows = [json.loads(line) for line in open(path)]
+    configs = sorted({r["config"] for r in rows})
+    coverage = collections.defaultdict(lambda: collections.Counter())
+    for r in rows:
+        coverage[r["domain"]][r["config"]] += r["solved"]
+    print("| domain | " + " | ".join(configs) + " |")
+    print("|---|" + "---:|" * len(configs))
+    for domain in sorted(coverage):
+        print(f"| {domain} | " + " | ".join(str(coverage[domain][c]) for c in configs) + " |")
+    print("| **total** | " + " | ".join(str(sum(coverage[d][c] for d in coverage)) for c in configs) + " |")
+    by_task = collections.defaultdict(dict)
+    for r in rows:
+        by_task[r["problem"]][r["config"]] = r
+    for a, b in [("apf-astar-lmcut", "fd-astar-lmcut"), ("apf-lazy-ff", "fd-lazy-ff"),
+                 ("apf-astar-lmcut", "pp-astar-lmcut"), ("apf-lazy-ff", "pp-gbf-hff")]:
+        both = [t for t in by_task.values() if a in t and b in t and t[a]["solved"] and t[b]["solved"]]
+        if not both:
+            continue
+        time_ratio = statistics.median(max(t[a]["cpu"], 0.001) / max(t[b]["cpu"], 0.001) for t in both)
+        exp = [(t[a]["expanded"], t[b]["expanded"]) for t in both if t[a]["expanded"] and t[b]["expanded"]]
+        exp_ratio = statistics.median(x / y for x, y in exp) if exp else float("nan")
+        print(f"{a} vs {b}: {len(both)} solved by both; median CPU ratio {time_ratio:.3f}; "
+              f"median expansions ratio {exp_ratio:.3f}")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--benchmarks", default=os.path.join(ROOT, "..", "shared", "benchmarks"))
+    parser.add_argument("--time-limit", type=int, default=60)
+    parser.add_argument("--per-domain", type=int, default=1000)
+    parser.add_argument("--domains", default="")
+    parser.add_argument("--planners", default="apf-astar-lmcut,fd-astar-lmcut,apf-lazy-ff,fd-lazy-ff,pp-astar-lmcut,pp-gbf-hff")
+    parser.add_argument("--summarize")
+    args = parser.parse_args()
+    if args.summarize:
+        summarize(args.summarize)
+        return
+    wanted = set(filter(None, args.domains.split(",")))
+    for folder in sorted(os.listdir(args.benchmarks)):
+        path = os.path.join(args.benchmarks, folder)
+        if not os.path.isdir(path) or (wanted and folder not in wanted):
+            continue
+        problems = sorted((f for f in os.listdir(path) if f.endswith(".pddl") and "domain" not in f),
+                          key=lambda name: (len(name), name))[: args.per_domain]
+        for problem in problems:
+            for config in args.planners.split(","):
+                record = run(config, os.path.join(path, "domain.pddl"), os.path.join(path, problem), args.time_limit)
+                record.update(config=config, domain=folder, problem=f"{folder}/{problem}")
+                print(json.dumps(record), flush=True)
+
+
+if __name__ == "__main__":
+    main()
