@@ -1,8 +1,8 @@
 //! Planning from Rust in a few lines:
 //! `cargo run --release -p apf-pddl --example plan -- DOMAIN PROBLEM`.
 
-use apf_pddl::planner::{solve, Options};
 use apf_pddl::plan::write_plan;
+use apf_pddl::planner::{solve, Options};
 use apf_pddl::search::Outcome;
 use apf_pddl::{parse_domain, parse_problem};
 

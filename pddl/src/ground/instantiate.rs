@@ -344,7 +344,15 @@ impl Context<'_> {
                     // Deleting what can never hold does nothing.
                     continue;
                 };
-                for (positive, negative) in disjuncts {
+                for (mut positive, mut negative) in disjuncts {
+                    // Adding a fact only where it is false, or deleting it only where it is
+                    // true, is the same as doing so unconditionally (Fast Downward simplifies
+                    // the same way): schedule's `(when (not (objscheduled)) (objscheduled))`.
+                    if effect.add {
+                        negative.retain(|&condition| condition != fact);
+                    } else {
+                        positive.retain(|&condition| condition != fact);
+                    }
                     if positive.is_empty() && negative.is_empty() {
                         if effect.add {
                             add.push(fact)
