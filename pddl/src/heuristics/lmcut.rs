@@ -8,10 +8,9 @@
 //! An artificial goal operator (precondition: the goal) and an artificial initial fact (a
 //! precondition of every operator) make the goal and precondition-free operators uniform.
 
+use super::queue::MonotoneQueue;
 use super::{Heuristic, HeuristicError};
 use crate::task::{holds, FactId, Task};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 struct RelaxedOperator {
     precondition: Vec<u32>,
@@ -37,7 +36,7 @@ pub struct LmCut {
     in_goal_zone: Vec<bool>,
     reached: Vec<bool>,
     in_cut: Vec<bool>,
-    queue: BinaryHeap<Reverse<(u64, u32)>>,
+    queue: MonotoneQueue,
 }
 
 const INFINITE: u64 = u64::MAX;
@@ -97,7 +96,7 @@ impl LmCut {
             init_fact,
             goal_fact,
             task_facts: facts,
-            queue: BinaryHeap::new(),
+            queue: MonotoneQueue::default(),
         })
     }
 
@@ -111,12 +110,12 @@ impl LmCut {
         for fact in 0..self.task_facts as u32 {
             if holds(state, FactId(fact)) {
                 self.hmax[fact as usize] = 0;
-                self.queue.push(Reverse((0, fact)));
+                self.queue.push(0, fact);
             }
         }
         self.hmax[self.init_fact as usize] = 0;
-        self.queue.push(Reverse((0, self.init_fact)));
-        while let Some(Reverse((cost, fact))) = self.queue.pop() {
+        self.queue.push(0, self.init_fact);
+        while let Some((cost, fact)) = self.queue.pop() {
             if cost > self.hmax[fact as usize] {
                 continue;
             }
@@ -131,7 +130,7 @@ impl LmCut {
                         let effect = self.operators[index].effect[e] as usize;
                         if reached < self.hmax[effect] {
                             self.hmax[effect] = reached;
-                            self.queue.push(Reverse((reached, effect as u32)));
+                            self.queue.push(reached, effect as u32);
                         }
                     }
                 }

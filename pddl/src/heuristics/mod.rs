@@ -21,6 +21,7 @@ pub mod goal_count;
 pub mod hadd;
 pub mod hmax;
 pub mod lmcut;
+mod queue;
 mod relaxed;
 
 use crate::task::{OperatorId, Task};

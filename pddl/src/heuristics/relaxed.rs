@@ -1,9 +1,8 @@
 //! The delete relaxation shared by h_max, h_add and h_FF: unary operators and a generalized
 //! Dijkstra over them, as in Fast Downward's relaxation heuristics.
 
+use super::queue::MonotoneQueue;
 use crate::task::{holds, FactId, OperatorId, Task};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// How the costs of an operator's preconditions combine.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -36,7 +35,7 @@ pub struct Relaxation {
     supporter: Vec<u32>,
     unsatisfied: Vec<u32>,
     accumulated: Vec<u64>,
-    queue: BinaryHeap<Reverse<(u64, u32)>>,
+    queue: MonotoneQueue,
 }
 
 const UNREACHED: u64 = u64::MAX;
@@ -86,7 +85,7 @@ impl Relaxation {
             accumulated: vec![0; unary.len()],
             precondition_of,
             unary,
-            queue: BinaryHeap::new(),
+            queue: MonotoneQueue::default(),
         }
     }
 
@@ -116,7 +115,7 @@ impl Relaxation {
         if cost < self.cost[fact] {
             self.cost[fact] = cost;
             self.supporter[fact] = supporter;
-            self.queue.push(Reverse((cost, fact as u32)));
+            self.queue.push(cost, fact as u32);
         }
     }
 
@@ -148,7 +147,7 @@ impl Relaxation {
                 is_goal[g] = true;
             }
         }
-        while let Some(Reverse((cost, fact))) = self.queue.pop() {
+        while let Some((cost, fact)) = self.queue.pop() {
             let fact = fact as usize;
             if cost > self.cost[fact] {
                 continue;
