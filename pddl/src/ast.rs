@@ -547,6 +547,33 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// Each type's parent types: every declared type and every type named as a parent is a key,
+    /// `object` among them with no parents (a declaration of `object` itself is ignored).
+    ///
+    /// ```
+    /// let domain = apf_pddl::parse_domain("(define (domain d) (:types truck - vehicle))").unwrap();
+    /// let parents = domain.type_parents();
+    /// assert_eq!(parents["truck"], ["vehicle"]);
+    /// assert!(parents["vehicle"].is_empty() && parents["object"].is_empty());
+    /// ```
+    pub fn type_parents(&self) -> std::collections::HashMap<&str, Vec<&str>> {
+        let mut parents: std::collections::HashMap<&str, Vec<&str>> = Default::default();
+        parents.insert("object", Vec::new());
+        for declared in &self.types {
+            if declared.item.as_str() == "object" {
+                continue;
+            }
+            for parent in declared.ty.names() {
+                parents.entry(parent.as_str()).or_default();
+            }
+            parents
+                .entry(declared.item.as_str())
+                .or_default()
+                .extend(declared.ty.names().iter().map(Name::as_str));
+        }
+        parents
+    }
+
     /// An empty domain named `name`, to fill in by hand.
     pub fn new(name: Name) -> Self {
         Domain {

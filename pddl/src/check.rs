@@ -60,7 +60,7 @@ struct Checker<'a> {
     domain: &'a Domain,
     diagnostics: Vec<Diagnostic>,
     /// Each declared type's parents (`object` has none).
-    parents: HashMap<&'a str, Vec<&'a str>>,
+    parents: std::collections::HashMap<&'a str, Vec<&'a str>>,
     /// Each declared type's proper ancestors, computed once: subtyping is asked per argument.
     ancestors: HashMap<&'a str, HashSet<&'a str>>,
     predicates: HashMap<&'a str, &'a PredicateDeclaration>,
@@ -79,20 +79,7 @@ struct Checker<'a> {
 
 impl<'a> Checker<'a> {
     fn new(domain: &'a Domain) -> Self {
-        let mut parents: HashMap<&str, Vec<&str>> = HashMap::default();
-        parents.insert("object", Vec::new());
-        for declared in &domain.types {
-            if declared.item.as_str() == "object" {
-                continue;
-            }
-            for parent in declared.ty.names() {
-                parents.entry(parent.as_str()).or_default();
-            }
-            parents
-                .entry(declared.item.as_str())
-                .or_default()
-                .extend(declared.ty.names().iter().map(Name::as_str));
-        }
+        let parents = domain.type_parents();
         let ancestors = parents
             .keys()
             .map(|&ty| (ty, proper_ancestors(&parents, ty)))
@@ -837,7 +824,7 @@ impl<'a> Checker<'a> {
 
 /// Every type reachable from `start` through parent links, `start` excluded unless on a cycle.
 fn proper_ancestors<'a>(
-    parents: &HashMap<&'a str, Vec<&'a str>>,
+    parents: &std::collections::HashMap<&'a str, Vec<&'a str>>,
     start: &'a str,
 ) -> HashSet<&'a str> {
     let mut ancestors = HashSet::default();

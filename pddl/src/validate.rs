@@ -273,13 +273,7 @@ struct State<'a> {
 
 impl<'a> Validator<'a> {
     fn new(domain: &'a Domain, problem: &'a Problem) -> Self {
-        let mut parents: HashMap<&str, Vec<&str>> = HashMap::default();
-        for declared in &domain.types {
-            parents
-                .entry(declared.item.as_str())
-                .or_default()
-                .extend(declared.ty.names().iter().map(Name::as_str));
-        }
+        let parents = domain.type_parents();
         let ancestors = |ty: &'a str| {
             let mut all = HashSet::default();
             let mut pending = vec![ty];

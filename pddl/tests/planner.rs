@@ -32,6 +32,19 @@ fn load(dir: &Path, record: &Record) -> (Domain, Problem) {
     )
 }
 
+/// The domain and problem of benchmark `folder/problem.pddl`.
+fn benchmark(dir: &Path, folder: &str, problem: &str) -> (Domain, Problem, String) {
+    let record = Record {
+        domain: format!("{folder}/domain.pddl"),
+        problem: format!("{folder}/{problem}.pddl"),
+        solved: true,
+        cost: None,
+        search_time: None,
+    };
+    let (domain, problem) = load(dir, &record);
+    (domain, problem, record.problem)
+}
+
 fn cost_of(solution: &Solution) -> u64 {
     match solution.cost {
         apf_pddl::plan::Cost::Unit(steps) => steps as u64,
@@ -121,14 +134,7 @@ fn blind_hmax_and_lmcut_agree_on_small_instances() {
         ("sokoban-opt08-strips", "p02"),
         ("elevators-opt08-strips", "p02"),
     ] {
-        let record = Record {
-            domain: format!("{folder}/domain.pddl"),
-            problem: format!("{folder}/{problem}.pddl"),
-            solved: true,
-            cost: None,
-            search_time: None,
-        };
-        let (domain, problem) = load(&dir, &record);
+        let (domain, problem, name) = benchmark(&dir, folder, problem);
         let costs: Vec<u64> = [
             HeuristicKind::Blind,
             HeuristicKind::HMax,
@@ -142,15 +148,11 @@ fn blind_hmax_and_lmcut_agree_on_small_instances() {
             };
             let solution = solve(&domain, &problem, &options).expect("plans");
             assert_eq!(solution.outcome, Outcome::Solved);
-            assert_validates(&domain, &problem, &solution, &record.problem);
+            assert_validates(&domain, &problem, &solution, &name);
             cost_of(&solution)
         })
         .collect();
-        assert!(
-            costs.windows(2).all(|w| w[0] == w[1]),
-            "{}: {costs:?}",
-            record.problem
-        );
+        assert!(costs.windows(2).all(|w| w[0] == w[1]), "{name}: {costs:?}");
     }
 }
 
@@ -168,14 +170,7 @@ fn every_engine_and_heuristic_finds_a_valid_plan() {
         ("openstacks-opt08-adl", "p01"),
         ("transport-opt08-strips", "p01"),
     ] {
-        let record = Record {
-            domain: format!("{folder}/domain.pddl"),
-            problem: format!("{folder}/{problem}.pddl"),
-            solved: true,
-            cost: None,
-            search_time: None,
-        };
-        let (domain, problem) = load(&dir, &record);
+        let (domain, problem, name) = benchmark(&dir, folder, problem);
         for search in [
             SearchKind::Gbfs,
             SearchKind::LazyGbfs,
@@ -201,7 +196,7 @@ fn every_engine_and_heuristic_finds_a_valid_plan() {
                     ..Options::default()
                 };
                 let solution = solve(&domain, &problem, &options).expect("plans");
-                let name = format!("{} {search}+{heuristic}", record.problem);
+                let name = format!("{name} {search}+{heuristic}");
                 assert_eq!(solution.outcome, Outcome::Solved, "{name}");
                 assert_validates(&domain, &problem, &solution, &name);
             }

@@ -7,8 +7,6 @@ pub mod memory;
 mod plan;
 mod validate;
 
-use apf_pddl::heuristics::HeuristicKind;
-use apf_pddl::search::SearchKind;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -58,34 +56,7 @@ enum Command {
     ///
     /// Exit codes as Fast Downward's driver: 0 solved, 11 unsolvable (space exhausted), 12 no
     /// plan and no proof, 22 out of memory, 23 out of time, 31 bad input, 34 unsupported.
-    Plan {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file.
-        problem: PathBuf,
-        /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
-        #[arg(long, default_value = "astar")]
-        search: SearchKind,
-        /// Heuristic: lmcut, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for
-        /// tasks with conditional effects].
-        #[arg(long)]
-        heuristic: Option<HeuristicKind>,
-        /// Weight of weighted A*.
-        #[arg(long, default_value_t = 5)]
-        weight: u64,
-        /// Wall-clock limit in seconds, grounding included.
-        #[arg(long, value_name = "SECS")]
-        time_limit: Option<f64>,
-        /// Resident memory limit in MiB.
-        #[arg(long, value_name = "MB")]
-        memory_limit: Option<u64>,
-        /// Also write the plan to this file.
-        #[arg(long, value_name = "PATH")]
-        plan_file: Option<PathBuf>,
-        /// Write statistics as JSON to this file.
-        #[arg(long, value_name = "PATH")]
-        stats_json: Option<PathBuf>,
-    },
+    Plan(plan::Request),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///
     /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
@@ -128,27 +99,7 @@ pub fn run() -> ExitCode {
             plan,
             verbose,
         } => validate::run(&domain, &problem, &plan, verbose),
-        Command::Plan {
-            domain,
-            problem,
-            search,
-            heuristic,
-            weight,
-            time_limit,
-            memory_limit,
-            plan_file,
-            stats_json,
-        } => plan::run(&plan::Request {
-            domain,
-            problem,
-            search,
-            heuristic,
-            weight,
-            time_limit,
-            memory_limit,
-            plan_file,
-            stats_json,
-        }),
+        Command::Plan(request) => plan::run(&request),
     };
     ExitCode::from(code)
 }

@@ -9,16 +9,34 @@ use apf_pddl::search::{Limits, Outcome, Progress, SearchKind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// What `apf plan` was asked.
+/// What `apf plan` takes.
+#[derive(clap::Args)]
 pub struct Request {
+    /// The domain file.
     pub domain: PathBuf,
+    /// The problem file.
     pub problem: PathBuf,
+    /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
+    #[arg(long, default_value = "astar")]
     pub search: SearchKind,
+    /// Heuristic: lmcut, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
+    /// with conditional effects].
+    #[arg(long)]
     pub heuristic: Option<HeuristicKind>,
+    /// Weight of weighted A*.
+    #[arg(long, default_value_t = 5)]
     pub weight: u64,
+    /// Wall-clock limit in seconds, grounding included.
+    #[arg(long, value_name = "SECS")]
     pub time_limit: Option<f64>,
+    /// Resident memory limit in MiB.
+    #[arg(long, value_name = "MB")]
     pub memory_limit: Option<u64>,
+    /// Also write the plan to this file.
+    #[arg(long, value_name = "PATH")]
     pub plan_file: Option<PathBuf>,
+    /// Write statistics as JSON to this file.
+    #[arg(long, value_name = "PATH")]
     pub stats_json: Option<PathBuf>,
 }
 

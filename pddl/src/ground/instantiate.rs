@@ -4,7 +4,9 @@
 //! reach the task. A negative literal on an atom that can never become true is dropped; a
 //! conditional effect whose condition needs such an atom is dropped.
 
-use super::normalize::{Arg, Condition, CostTerm, LiftedAtom, Literal, Schema, MAX_DISJUNCTS};
+use super::normalize::{
+    binding_width, Arg, Condition, CostTerm, LiftedAtom, Literal, Schema, MAX_DISJUNCTS,
+};
 use super::objects::Universe;
 use super::reachability::{ground_over, GroundAtom, Reachable};
 use super::{GroundError, GroundStats, Grounded};
@@ -26,9 +28,12 @@ pub(crate) fn build(
         .collect();
     let mut fact_ids: HashMap<GroundAtom, FactId> = HashMap::default();
     let mut facts = Vec::new();
-    for atom in &reachable.atoms {
-        // The goal fact is numbered below, only if the goal needs it.
-        if fluent.contains(&atom[0]) && atom[0] != goal_predicate {
+    // The goal fact is numbered last, so that it can be dropped if the goal does not need it.
+    let goal_atom: GroundAtom = vec![goal_predicate].into_boxed_slice();
+    let goal_last = reachable.atoms.iter().filter(|atom| **atom != goal_atom);
+    let goal_fact = reachable.atoms.iter().find(|atom| **atom == goal_atom);
+    for atom in goal_last.chain(goal_fact) {
+        if fluent.contains(&atom[0]) {
             fact_ids.insert(atom.clone(), FactId(facts.len() as u32));
             facts.push(atom_name(atom, predicate_names, universe));
         }
@@ -55,18 +60,7 @@ pub(crate) fn build(
             && matches!(&metric.expression, crate::ast::NumericExpression::Function(term)
                 if term.function.as_str() == "total-cost")
     });
-    let max_variable = schemas
-        .iter()
-        .flat_map(|schema| {
-            schema.parameters.iter().map(|p| p.index).chain(
-                schema
-                    .effects
-                    .iter()
-                    .flat_map(|e| e.variables.iter().map(|v| v.index)),
-            )
-        })
-        .max()
-        .map_or(0, |max| max as usize + 1);
+    let max_variable = binding_width(schemas);
     let mut binding = vec![u32::MAX; max_variable];
     let goal_schema = schemas
         .iter()
@@ -78,14 +72,14 @@ pub(crate) fn build(
     let mut goal = Vec::new();
     let mut negative_goal = Vec::new();
     let mut goal_unreachable = false;
+    let context = Context {
+        universe,
+        fluent: &fluent,
+        fact_ids: &fact_ids,
+        initial: &reachable.initial,
+        values: &values,
+    };
     if schemas[goal_schema].parameters.is_empty() {
-        let context = Context {
-            universe,
-            fluent: &fluent,
-            fact_ids: &fact_ids,
-            initial: &reachable.initial,
-            values: &values,
-        };
         let disjuncts = context.disjuncts(&schemas[goal_schema].precondition, &binding)?;
         match <[Disjunct; 1]>::try_from(disjuncts) {
             Ok([(positive, negative)]) => {
@@ -97,23 +91,11 @@ pub(crate) fn build(
         }
     }
     if !plain_goal && !goal_unreachable {
-        let goal_atom: GroundAtom = vec![goal_predicate].into_boxed_slice();
-        if reachable.atoms.contains(&goal_atom) {
-            let fact = FactId(facts.len() as u32);
-            facts.push(atom_name(&goal_atom, predicate_names, universe));
-            fact_ids.insert(goal_atom, fact);
-            goal.push(fact);
-        } else {
-            goal_unreachable = true;
+        match fact_ids.get(&goal_atom) {
+            Some(&fact) => goal.push(fact),
+            None => goal_unreachable = true,
         }
     }
-    let context = Context {
-        universe,
-        fluent: &fluent,
-        fact_ids: &fact_ids,
-        initial: &reachable.initial,
-        values: &values,
-    };
     let mut operators = Vec::new();
     for (index, schema) in schemas.iter().enumerate() {
         if index == goal_schema && (plain_goal || goal_unreachable) {
@@ -125,6 +107,10 @@ pub(crate) fn build(
             }
             operators.extend(context.operators(schema, parameters, &mut binding, use_costs)?);
         }
+    }
+    if (plain_goal || goal_unreachable) && fact_ids.remove(&goal_atom).is_some() {
+        // Numbered last and used by no operator: dropping it renumbers nothing.
+        facts.pop();
     }
     let initial: Vec<FactId> = reachable
         .initial

@@ -116,6 +116,22 @@ pub(crate) struct Schema {
     pub artificial: bool,
 }
 
+/// How many slots a binding of any of `schemas` needs: one per variable index.
+pub(crate) fn binding_width(schemas: &[Schema]) -> usize {
+    schemas
+        .iter()
+        .flat_map(|schema| {
+            let effect_variables = schema.effects.iter().flat_map(|e| e.variables.iter());
+            schema
+                .parameters
+                .iter()
+                .chain(effect_variables)
+                .map(|v| v.index)
+        })
+        .max()
+        .map_or(0, |max| max as usize + 1)
+}
+
 /// Disjunctive normal form beyond this many disjuncts is refused, not computed.
 pub(crate) const MAX_DISJUNCTS: usize = 4096;
 

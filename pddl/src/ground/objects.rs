@@ -15,13 +15,7 @@ pub(crate) struct Universe {
 
 impl Universe {
     pub fn new(domain: &Domain, problem: &Problem) -> Self {
-        let mut parents: HashMap<&str, Vec<&str>> = HashMap::default();
-        for declared in &domain.types {
-            parents
-                .entry(declared.item.as_str())
-                .or_default()
-                .extend(declared.ty.names().iter().map(Name::as_str));
-        }
+        let parents = domain.type_parents();
         let mut universe = Universe {
             names: Vec::new(),
             ids: HashMap::default(),

@@ -7,7 +7,7 @@
 //! reaches its effects' add atoms (conditions over-approximated as true). Deletes and negative
 //! literals are ignored, as the relaxation prescribes; they are judged when instantiating.
 
-use super::normalize::{Arg, LiftedAtom, Literal, Schema};
+use super::normalize::{binding_width, Arg, LiftedAtom, Literal, Schema};
 use super::objects::{ObjectId, Universe};
 use super::GroundError;
 use crate::ast::{InitElement, Problem};
@@ -55,18 +55,7 @@ pub(crate) fn explore(
     predicates: &HashMap<String, u32>,
 ) -> Result<Reachable, GroundError> {
     let predicate_count = predicates.len();
-    let max_variable = schemas
-        .iter()
-        .flat_map(|schema| {
-            schema.parameters.iter().map(|p| p.index).chain(
-                schema
-                    .effects
-                    .iter()
-                    .flat_map(|e| e.variables.iter().map(|v| v.index)),
-            )
-        })
-        .max()
-        .map_or(0, |max| max as usize + 1);
+    let max_variable = binding_width(schemas);
     let mut explorer = Explorer {
         schemas,
         atoms: Vec::new(),

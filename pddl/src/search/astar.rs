@@ -3,7 +3,7 @@
 //! heuristic still yields optimal plans (w = 1).
 
 use super::registry::StateRegistry;
-use super::successors::Successors;
+use super::successors::{Expansion, Successors};
 use super::{
     trace_plan, with_plan, without_plan, Limits, Outcome, SearchResult, Statistics, Watch,
 };
@@ -11,6 +11,7 @@ use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::ops::ControlFlow;
 
 const UNSEEN: u64 = u64::MAX;
 
@@ -41,8 +42,7 @@ pub fn search(
     };
     h_cache[0] = h0;
     open.push(Reverse((h0 * weight, h0, sequence, root)));
-    let mut applicable = Vec::new();
-    let mut next = Vec::new();
+    let mut buffers = Expansion::default();
     while let Some(Reverse((f, h, _, id))) = open.pop() {
         // Skip duplicates of expanded states and entries a cheaper path has made stale.
         if closed[id.index()] || f != g[id.index()] + h * weight {
@@ -59,14 +59,10 @@ pub fn search(
         }
         closed[id.index()] = true;
         statistics.expanded += 1;
-        successors.applicable(task, &state, &mut applicable);
-        for &op in &applicable {
+        let _ = successors.expand(task, &state, &mut buffers, |op, next| -> ControlFlow<()> {
             let operator = &task.operators[op.index()];
-            next.clear();
-            next.extend_from_slice(&state);
-            task.apply_into(operator, &state, &mut next);
             statistics.generated += 1;
-            let (child, new) = registry.insert(&next);
+            let (child, new) = registry.insert(next);
             let child_g = g[id.index()] + operator.cost;
             if new {
                 g.push(UNSEEN);
@@ -75,11 +71,11 @@ pub fn search(
                 closed.push(false);
             }
             if child_g >= g[child.index()] {
-                continue;
+                return ControlFlow::Continue(());
             }
             if h_cache[child.index()] == UNSEEN {
                 statistics.evaluated += 1;
-                match heuristic.evaluate(&next) {
+                match heuristic.evaluate(next) {
                     Some(value) => h_cache[child.index()] = value,
                     None => {
                         statistics.dead_ends += 1;
@@ -89,7 +85,7 @@ pub fn search(
             }
             let child_h = h_cache[child.index()];
             if child_h == UNSEEN - 1 {
-                continue;
+                return ControlFlow::Continue(());
             }
             if closed[child.index()] {
                 closed[child.index()] = false;
@@ -104,7 +100,8 @@ pub fn search(
                 sequence,
                 child,
             )));
-        }
+            ControlFlow::Continue(())
+        });
     }
     statistics.registered = registry.len() as u64;
     without_plan(Outcome::Unsolvable, statistics)

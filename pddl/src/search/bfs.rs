@@ -2,12 +2,13 @@
 //! optimal in plan length (and so for unit costs).
 
 use super::registry::StateRegistry;
-use super::successors::Successors;
+use super::successors::{Expansion, Successors};
 use super::{
     trace_plan, with_plan, without_plan, Limits, Outcome, SearchResult, Statistics, Watch,
 };
 use crate::task::{OperatorId, Task};
 use std::collections::VecDeque;
+use std::ops::ControlFlow;
 
 /// Runs breadth-first search on `task`.
 pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
@@ -22,8 +23,7 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
         return with_plan(task, Vec::new(), statistics);
     }
     let mut queue = VecDeque::from([root]);
-    let mut applicable = Vec::new();
-    let mut next = Vec::new();
+    let mut buffers = Expansion::default();
     while let Some(id) = queue.pop_front() {
         if let Some(outcome) = watch.check(depth[id.index()], &statistics) {
             statistics.registered = registry.len() as u64;
@@ -31,23 +31,23 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
         }
         let state = registry.get(id).to_vec();
         statistics.expanded += 1;
-        successors.applicable(task, &state, &mut applicable);
-        for &op in &applicable {
-            next.clear();
-            next.extend_from_slice(&state);
-            task.apply_into(&task.operators[op.index()], &state, &mut next);
+        let found = successors.expand(task, &state, &mut buffers, |op, next| {
             statistics.generated += 1;
-            let (child, new) = registry.insert(&next);
+            let (child, new) = registry.insert(next);
             if !new {
-                continue;
+                return ControlFlow::Continue(());
             }
             parents.push((id, op));
             depth.push(depth[id.index()] + 1);
-            if task.is_goal(&next) {
-                statistics.registered = registry.len() as u64;
-                return with_plan(task, trace_plan(&parents, child, root), statistics);
+            if task.is_goal(next) {
+                return ControlFlow::Break(child);
             }
             queue.push_back(child);
+            ControlFlow::Continue(())
+        });
+        if let ControlFlow::Break(goal) = found {
+            statistics.registered = registry.len() as u64;
+            return with_plan(task, trace_plan(&parents, goal, root), statistics);
         }
     }
     statistics.registered = registry.len() as u64;

@@ -2,7 +2,7 @@
 //! when they are generated; each state is expanded once.
 
 use super::registry::StateRegistry;
-use super::successors::Successors;
+use super::successors::{Expansion, Successors};
 use super::{
     trace_plan, with_plan, without_plan, Limits, Outcome, SearchResult, Statistics, Watch,
 };
@@ -10,6 +10,7 @@ use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::ops::ControlFlow;
 
 /// Runs eager GBFS on `task`.
 pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_>) -> SearchResult {
@@ -29,8 +30,7 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
     };
     open.push(Reverse((h0, sequence, root)));
     let mut best = h0;
-    let mut applicable = Vec::new();
-    let mut next = Vec::new();
+    let mut buffers = Expansion::default();
     while let Some(Reverse((h, _, id))) = open.pop() {
         if closed[id.index()] {
             continue;
@@ -47,20 +47,16 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
         }
         closed[id.index()] = true;
         statistics.expanded += 1;
-        successors.applicable(task, &state, &mut applicable);
-        for &op in &applicable {
-            next.clear();
-            next.extend_from_slice(&state);
-            task.apply_into(&task.operators[op.index()], &state, &mut next);
+        let _ = successors.expand(task, &state, &mut buffers, |op, next| -> ControlFlow<()> {
             statistics.generated += 1;
-            let (child, new) = registry.insert(&next);
+            let (child, new) = registry.insert(next);
             if !new {
-                continue;
+                return ControlFlow::Continue(());
             }
             parents.push((id, op));
             closed.push(false);
             statistics.evaluated += 1;
-            match heuristic.evaluate(&next) {
+            match heuristic.evaluate(next) {
                 Some(child_h) => {
                     sequence += 1;
                     open.push(Reverse((child_h, sequence, child)));
@@ -70,7 +66,8 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
                     closed[child.index()] = true;
                 }
             }
-        }
+            ControlFlow::Continue(())
+        });
     }
     statistics.registered = registry.len() as u64;
     without_plan(Outcome::Unsolvable, statistics)

@@ -5,6 +5,14 @@
 //! then tested in full.
 
 use crate::task::{holds, FactId, OperatorId, Task};
+use std::ops::ControlFlow;
+
+/// Buffers reused from one expansion to the next, so expanding allocates nothing.
+#[derive(Default)]
+pub struct Expansion {
+    applicable: Vec<OperatorId>,
+    next: Vec<u64>,
+}
 
 /// See the [module](self).
 pub struct Successors {
@@ -66,5 +74,30 @@ impl Successors {
             }
         }
         out.sort_unstable();
+    }
+
+    /// Calls `visit(operator, successor)` for every operator applicable in `state`, in id order,
+    /// until `visit` breaks.
+    pub fn expand<B>(
+        &self,
+        task: &Task,
+        state: &[u64],
+        buffers: &mut Expansion,
+        mut visit: impl FnMut(OperatorId, &[u64]) -> ControlFlow<B>,
+    ) -> ControlFlow<B> {
+        let mut applicable = std::mem::take(&mut buffers.applicable);
+        self.applicable(task, state, &mut applicable);
+        let mut flow = ControlFlow::Continue(());
+        for &op in &applicable {
+            buffers.next.clear();
+            buffers.next.extend_from_slice(state);
+            task.apply_into(&task.operators[op.index()], state, &mut buffers.next);
+            flow = visit(op, &buffers.next);
+            if flow.is_break() {
+                break;
+            }
+        }
+        buffers.applicable = applicable;
+        flow
     }
 }
