@@ -171,10 +171,7 @@ impl Context<'_> {
     fn ground(atom: &LiftedAtom, binding: &[u32]) -> GroundAtom {
         let mut ground = Vec::with_capacity(atom.args.len() + 1);
         ground.push(atom.predicate);
-        ground.extend(atom.args.iter().map(|arg| match *arg {
-            Arg::Object(object) => object,
-            Arg::Var(v) => binding[v as usize],
-        }));
+        ground.extend(atom.args.iter().map(|arg| arg.resolve(binding)));
         ground.into_boxed_slice()
     }
 
@@ -186,10 +183,7 @@ impl Context<'_> {
                 right,
                 positive,
             } => {
-                let value = |arg: &Arg| match *arg {
-                    Arg::Object(object) => object,
-                    Arg::Var(v) => binding[v as usize],
-                };
+                let value = |arg: &Arg| arg.resolve(binding);
                 Ground::Known((value(left) == value(right)) == *positive)
             }
             Literal::Atom { atom, positive } => {
@@ -407,13 +401,7 @@ impl Context<'_> {
         Some(match term {
             CostTerm::Number(value) => *value,
             CostTerm::Function { name, args } => {
-                let args: Vec<u32> = args
-                    .iter()
-                    .map(|arg| match *arg {
-                        Arg::Object(object) => object,
-                        Arg::Var(v) => binding[v as usize],
-                    })
-                    .collect();
+                let args: Vec<u32> = args.iter().map(|arg| arg.resolve(binding)).collect();
                 *self.values.get(&(name.clone(), args))?
             }
             CostTerm::Operation(operator, left, right) => {

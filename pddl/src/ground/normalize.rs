@@ -23,6 +23,16 @@ pub(crate) enum Arg {
     Object(ObjectId),
 }
 
+impl Arg {
+    /// The object this argument denotes under `binding` (indexed by variable).
+    pub fn resolve(self, binding: &[u32]) -> ObjectId {
+        match self {
+            Arg::Object(object) => object,
+            Arg::Var(variable) => binding[variable as usize],
+        }
+    }
+}
+
 /// An atom with variables.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub(crate) struct LiftedAtom {

@@ -295,10 +295,7 @@ impl Explorer<'_> {
                 &mut self.binding,
                 &mut |binding: &[u32]| {
                     let mut atom = vec![effect.atom.predicate];
-                    atom.extend(effect.atom.args.iter().map(|arg| match *arg {
-                        Arg::Object(object) => object,
-                        Arg::Var(v) => binding[v as usize],
-                    }));
+                    atom.extend(effect.atom.args.iter().map(|arg| arg.resolve(binding)));
                     reached.push(atom.into_boxed_slice());
                 },
             );
@@ -335,10 +332,7 @@ fn equalities_hold(literals: &[&Literal], binding: &[u32]) -> bool {
             right,
             positive,
         } => {
-            let value = |arg: &Arg| match *arg {
-                Arg::Object(object) => object,
-                Arg::Var(v) => binding[v as usize],
-            };
+            let value = |arg: &Arg| arg.resolve(binding);
             let (left, right) = (value(left), value(right));
             left == UNBOUND || right == UNBOUND || (left == right) == *positive
         }

@@ -5,11 +5,9 @@
 //! parent. They alternate, and each time h improves the preferred list gets a boost of 1,000
 //! extra turns, which is Fast Downward's default.
 
-use super::registry::{StateId, StateRegistry};
-use super::successors::Successors;
-use super::{
-    trace_plan, with_plan, without_plan, Limits, Outcome, SearchResult, Statistics, Watch,
-};
+use super::registry::StateId;
+use super::space::Space;
+use super::{Limits, Outcome, SearchResult, Watch};
 use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, Task};
 use std::cmp::Reverse;
@@ -21,12 +19,9 @@ type Entry = Reverse<(u64, u64, StateId, OperatorId)>;
 
 /// Runs lazy GBFS on `task`.
 pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_>) -> SearchResult {
-    let mut statistics = Statistics::default();
     let mut watch = Watch::new(limits);
-    let successors = Successors::new(task);
-    let mut registry = StateRegistry::new(task.state_words());
-    let (root, _) = registry.insert(&task.initial_state());
-    let mut parents = vec![(root, OperatorId(0))];
+    let mut space = Space::new(task);
+    let root = space.root;
     let mut closed = vec![false];
     let mut all: BinaryHeap<Entry> = BinaryHeap::new();
     let mut preferred: BinaryHeap<Entry> = BinaryHeap::new();
@@ -36,18 +31,17 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
     let mut turn = 0u64;
     let mut applicable = Vec::new();
     let mut preferred_ops = Vec::new();
-    let mut state = registry.get(root).to_vec();
+    let mut state = space.registry.get(root).to_vec();
     let mut current = root;
     let mut next = Vec::new();
     loop {
         // Evaluate the current state and expand it.
         if !closed[current.index()] {
             closed[current.index()] = true;
-            statistics.evaluated += 1;
+            space.statistics.evaluated += 1;
             if let Some(h) = heuristic.evaluate(&state) {
                 if task.is_goal(&state) {
-                    statistics.registered = registry.len() as u64;
-                    return with_plan(task, trace_plan(&parents, current, root), statistics);
+                    return space.solved(current);
                 }
                 if h < best {
                     best = h;
@@ -56,8 +50,8 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
                 preferred_ops.clear();
                 preferred_ops.extend_from_slice(heuristic.preferred_operators());
                 preferred_ops.sort_unstable();
-                statistics.expanded += 1;
-                successors.applicable(task, &state, &mut applicable);
+                space.statistics.expanded += 1;
+                space.successors.applicable(task, &state, &mut applicable);
                 for &op in &applicable {
                     sequence += 1;
                     let entry = Reverse((h, sequence, current, op));
@@ -67,12 +61,11 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
                     all.push(entry);
                 }
             } else {
-                statistics.dead_ends += 1;
+                space.statistics.dead_ends += 1;
             }
         }
-        if let Some(outcome) = watch.check(best, &statistics) {
-            statistics.registered = registry.len() as u64;
-            return without_plan(outcome, statistics);
+        if let Some(outcome) = watch.check(best, &space.statistics) {
+            return space.failed(outcome);
         }
         // Take the next successor: preferred while boosted or on alternate turns.
         turn += 1;
@@ -84,17 +77,16 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
             all.pop().or_else(|| preferred.pop())
         };
         let Some(Reverse((_, _, parent, op))) = entry else {
-            statistics.registered = registry.len() as u64;
-            return without_plan(Outcome::Unsolvable, statistics);
+            return space.failed(Outcome::Unsolvable);
         };
-        let parent_state = registry.get(parent).to_vec();
+        let parent_state = space.registry.get(parent).to_vec();
         next.clear();
         next.extend_from_slice(&parent_state);
         task.apply_into(&task.operators[op.index()], &parent_state, &mut next);
-        statistics.generated += 1;
-        let (child, new) = registry.insert(&next);
+        space.statistics.generated += 1;
+        let (child, new) = space.registry.insert(&next);
         if new {
-            parents.push((parent, op));
+            space.parents.push((parent, op));
             closed.push(false);
         }
         if closed[child.index()] {

@@ -17,11 +17,11 @@ pub mod bfs;
 pub mod gbfs;
 pub mod lazy;
 pub mod registry;
+mod space;
 pub mod successors;
 
 use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, Task};
-use registry::StateId;
 use serde::Serialize;
 use std::fmt;
 use std::str::FromStr;
@@ -274,46 +274,4 @@ pub fn search(
     result.statistics.search_time = start.elapsed().as_secs_f64();
     result.statistics.peak_memory_kib = peak_resident_kib();
     result
-}
-
-/// Follows parent links from `goal` back to the initial state.
-pub(crate) fn trace_plan(
-    parents: &[(StateId, OperatorId)],
-    goal: StateId,
-    root: StateId,
-) -> Vec<OperatorId> {
-    let mut plan = Vec::new();
-    let mut state = goal;
-    while state != root {
-        let (parent, op) = parents[state.index()];
-        plan.push(op);
-        state = parent;
-    }
-    plan.reverse();
-    plan
-}
-
-/// The result of a search that ended on `outcome` without a plan.
-pub(crate) fn without_plan(outcome: Outcome, statistics: Statistics) -> SearchResult {
-    SearchResult {
-        outcome,
-        plan: Vec::new(),
-        cost: 0,
-        statistics,
-    }
-}
-
-/// The result for a found plan.
-pub(crate) fn with_plan(
-    task: &Task,
-    plan: Vec<OperatorId>,
-    statistics: Statistics,
-) -> SearchResult {
-    let cost = plan.iter().map(|op| task.operators[op.index()].cost).sum();
-    SearchResult {
-        outcome: Outcome::Solved,
-        plan,
-        cost,
-        statistics,
-    }
 }

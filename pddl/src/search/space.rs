@@ -1,0 +1,67 @@
+//! What every engine keeps: the registered states, how each was reached, and the counters.
+
+use super::registry::{StateId, StateRegistry};
+use super::successors::Successors;
+use super::{Outcome, SearchResult, Statistics};
+use crate::task::{OperatorId, Task};
+
+/// The search space explored so far.
+pub(crate) struct Space<'t> {
+    pub task: &'t Task,
+    pub registry: StateRegistry,
+    pub successors: Successors,
+    /// Per state: the state it was reached from and by which operator.
+    pub parents: Vec<(StateId, OperatorId)>,
+    pub root: StateId,
+    pub statistics: Statistics,
+}
+
+impl<'t> Space<'t> {
+    /// A space holding the initial state only.
+    pub fn new(task: &'t Task) -> Self {
+        let mut registry = StateRegistry::new(task.state_words());
+        let (root, _) = registry.insert(&task.initial_state());
+        Space {
+            task,
+            registry,
+            successors: Successors::new(task),
+            parents: vec![(root, OperatorId(0))],
+            root,
+            statistics: Statistics::default(),
+        }
+    }
+
+    /// The result with the plan that leads to `goal`.
+    pub fn solved(mut self, goal: StateId) -> SearchResult {
+        self.statistics.registered = self.registry.len() as u64;
+        let mut plan = Vec::new();
+        let mut state = goal;
+        while state != self.root {
+            let (parent, op) = self.parents[state.index()];
+            plan.push(op);
+            state = parent;
+        }
+        plan.reverse();
+        let cost = plan
+            .iter()
+            .map(|op| self.task.operators[op.index()].cost)
+            .sum();
+        SearchResult {
+            outcome: Outcome::Solved,
+            plan,
+            cost,
+            statistics: self.statistics,
+        }
+    }
+
+    /// The result of a search that ended on `outcome` without a plan.
+    pub fn failed(mut self, outcome: Outcome) -> SearchResult {
+        self.statistics.registered = self.registry.len() as u64;
+        SearchResult {
+            outcome,
+            plan: Vec::new(),
+            cost: 0,
+            statistics: self.statistics,
+        }
+    }
+}
