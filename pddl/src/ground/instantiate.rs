@@ -117,12 +117,6 @@ pub(crate) fn build(
         .iter()
         .filter_map(|atom| fact_ids.get(atom).copied())
         .collect();
-    let stats = GroundStats {
-        schemas: schemas.len(),
-        reachable_atoms: reachable.atoms.len(),
-        facts: facts.len(),
-        operators: operators.len(),
-    };
     let mut task = Task {
         facts,
         operators,
@@ -133,6 +127,23 @@ pub(crate) fn build(
     };
     task.normalize()
         .expect("grounding only produces ids of facts it numbered");
+    // An operator that only re-adds facts its precondition already requires changes nothing:
+    // logistics' truck driven from a place to itself. Search would only generate self-loops.
+    task.operators.retain(|op| {
+        !(op.delete.is_empty()
+            && op.conditional.is_empty()
+            && op
+                .add
+                .iter()
+                .all(|f| op.precondition.binary_search(f).is_ok()))
+    });
+    let stats = GroundStats {
+        schemas: schemas.len(),
+        reachable_atoms: reachable.atoms.len(),
+        facts: task.facts.len(),
+        operators: task.operators.len(),
+    };
+
     Ok(Grounded {
         task,
         stats,
