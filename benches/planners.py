@@ -31,7 +31,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..")
-APF = os.path.join(ROOT, "target", "release", "apf")
+APF = os.environ.get("APF_BINARY", os.path.join(ROOT, "target", "release", "apf"))
 
 
 def fd_driver():

@@ -5,7 +5,8 @@
 //! Datalog-style fixpoint over the relaxed task (deletes and negative conditions ignored), which
 //! facts can ever become true and which schema bindings can ever apply; no parameter tuple is
 //! enumerated blindly. [`instantiate`] builds the ground operators of those bindings only, with
-//! static facts (predicates no action changes) folded away, and numbers the facts.
+//! static facts (predicates no action changes) folded away, and numbers the facts. Last,
+//! [`relevance`] drops what cannot matter for the goal.
 //!
 //! ```
 //! use apf_pddl::{ground::ground, parse_domain, parse_problem};
@@ -25,6 +26,7 @@ mod instantiate;
 mod normalize;
 mod objects;
 mod reachability;
+mod relevance;
 
 use crate::ast::{Domain, Problem};
 use crate::task::Task;
@@ -60,7 +62,7 @@ pub struct GroundStats {
     pub schemas: usize,
     /// Relaxed-reachable atoms, static ones included.
     pub reachable_atoms: usize,
-    /// Facts of the task (reachable atoms of predicates some action changes).
+    /// Facts of the task: reachable, changed by some action, relevant to the goal.
     pub facts: usize,
     /// Ground operators.
     pub operators: usize,
@@ -108,12 +110,16 @@ pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, GroundErro
     }
     schemas.push(normalizer.goal(&problem.goal, predicates[GOAL_PREDICATE])?);
     let reachable = reachability::explore(&schemas, &universe, problem, &predicates)?;
-    instantiate::build(
+    let mut grounded = instantiate::build(
         &schemas,
         &universe,
         problem,
         &predicate_names,
         predicates[GOAL_PREDICATE],
         reachable,
-    )
+    )?;
+    relevance::prune(&mut grounded.task);
+    grounded.stats.facts = grounded.task.facts.len();
+    grounded.stats.operators = grounded.task.operators.len();
+    Ok(grounded)
 }
