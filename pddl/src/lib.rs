@@ -2,10 +2,13 @@
 //!
 //! Reading and writing PDDL as planners expect it: a pest grammar and parser into a typed,
 //! serde-serializable [`ast`] with source spans; a semantic [`check`]er whose diagnostics name the
-//! file, line and column and say what was expected; and a canonical [`print`]er whose output parses
-//! back to the same AST. This crate knows nothing of scenes or images.
+//! file, line and column and say what was expected; a canonical [printer](mod@print) whose output
+//! parses back to the same AST; a grounder, heuristics and search engines ([`planner`] puts them
+//! together); and a plan validator independent of them. This crate knows nothing of scenes or
+//! images.
 //!
-//! Data flows one way: text → [`parse`] → [`check`] → (grounding and search, later layers).
+//! Data flows one way: text → [`parse()`] → [`check`] → [`ground`] → [`search`], with [`validate`]
+//! checking plans against the lifted PDDL.
 //!
 //! ```
 //! use apf_pddl::{check_domain, check_problem, parse_domain, parse_problem, print_problem};

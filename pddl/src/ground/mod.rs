@@ -1,12 +1,12 @@
 //! Grounding: from a lifted PDDL domain and problem to the [`Task`] search works on.
 //!
-//! Three steps, as in Fast Downward's translator. [`normalize`] brings every action into
-//! schemas with conjunctive preconditions and literal effects. [`reachability`] computes, as a
+//! Three steps, as in Fast Downward's translator. `normalize.rs` brings every action into
+//! schemas with conjunctive preconditions and literal effects. `reachability.rs` computes, as a
 //! Datalog-style fixpoint over the relaxed task (deletes and negative conditions ignored), which
 //! facts can ever become true and which schema bindings can ever apply; no parameter tuple is
-//! enumerated blindly. [`instantiate`] builds the ground operators of those bindings only, with
+//! enumerated blindly. `instantiate.rs` builds the ground operators of those bindings only, with
 //! static facts (predicates no action changes) folded away, and numbers the facts. Last,
-//! [`relevance`] drops what cannot matter for the goal.
+//! `relevance.rs` drops what cannot matter for the goal.
 //!
 //! ```
 //! use apf_pddl::{ground::ground, parse_domain, parse_problem};

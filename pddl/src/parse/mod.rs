@@ -1,9 +1,9 @@
 //! Parsing PDDL text into the [`ast`](crate::ast).
 //!
-//! First a fast path ([`fast`]): a tokenizer and a recursive-descent parser that accept the
+//! First a fast path (`fast.rs`): a tokenizer and a recursive-descent parser that accept the
 //! whitespace-separated PDDL real files are written in, and decline everything else. What they
-//! decline goes through a structural pre-pass ([`structure`]) that pairs parentheses and bounds
-//! their depth, then the pest grammar in `grammar.pest` ([`pest_tree`]): it is the reference for
+//! decline goes through a structural pre-pass (`structure.rs`) that pairs parentheses and bounds
+//! their depth, then the pest grammar in `grammar.pest` (`pest_tree.rs`): it is the reference for
 //! the language and the source of every syntax diagnostic. Both produce the same AST, spans
 //! included; `pddl/tests/fast_path.rs` holds them to it on every benchmark file and thousands of
 //! mutants. The fast path exists for speed alone: pest's per-token overhead keeps it near

@@ -1,4 +1,4 @@
-//! Search engines, one file each, over a grounded [`Task`](crate::task::Task).
+//! Search engines, one file each, over a grounded `Task` (`crate::task`).
 //!
 //! | engine | what | optimal with an admissible heuristic |
 //! |---|---|---|
