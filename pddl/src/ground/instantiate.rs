@@ -5,7 +5,7 @@
 //! conditional effect whose condition needs such an atom is dropped.
 
 use super::normalize::{
-    binding_width, Arg, Condition, CostTerm, LiftedAtom, Literal, Schema, MAX_DISJUNCTS,
+    binding_width, Condition, CostTerm, LiftedAtom, Literal, Schema, MAX_DISJUNCTS,
 };
 use super::objects::Universe;
 use super::reachability::{ground_over, GroundAtom, Reachable};
@@ -188,15 +188,12 @@ impl Context<'_> {
 
     /// A literal under `binding`: decided (static, equality, unreachable) or a fact condition.
     fn literal(&self, literal: &Literal, binding: &[u32]) -> Ground {
+        if let Some(holds) = literal.equality_under(binding) {
+            return Ground::Known(holds);
+        }
         match literal {
-            Literal::Equal {
-                left,
-                right,
-                positive,
-            } => {
-                let value = |arg: &Arg| arg.resolve(binding);
-                Ground::Known((value(left) == value(right)) == *positive)
-            }
+            // Every variable is bound once a binding is instantiated, so this does not occur.
+            Literal::Equal { .. } => Ground::Known(false),
             Literal::Atom { atom, positive } => {
                 let ground = Self::ground(atom, binding);
                 if !self.fluent.contains(&atom.predicate) {

@@ -54,6 +54,26 @@ pub(crate) enum Literal {
     },
 }
 
+/// The binding slot of a variable not bound yet.
+pub(crate) const UNBOUND: u32 = u32::MAX;
+
+impl Literal {
+    /// For an (in)equality whose sides are both bound, whether it holds; `None` for an atom or
+    /// an (in)equality with an unbound side.
+    pub fn equality_under(&self, binding: &[u32]) -> Option<bool> {
+        let Literal::Equal {
+            left,
+            right,
+            positive,
+        } = self
+        else {
+            return None;
+        };
+        let (left, right) = (left.resolve(binding), right.resolve(binding));
+        (left != UNBOUND && right != UNBOUND).then_some((left == right) == *positive)
+    }
+}
+
 /// A condition in negation normal form: literals under `and` and `or`.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum Condition {

@@ -7,7 +7,7 @@
 //! reaches its effects' add atoms (conditions over-approximated as true). Deletes and negative
 //! literals are ignored, as the relaxation prescribes; they are judged when instantiating.
 
-use super::normalize::{binding_width, Arg, LiftedAtom, Literal, Schema};
+use super::normalize::{binding_width, Arg, LiftedAtom, Literal, Schema, UNBOUND};
 use super::objects::{ObjectId, Universe};
 use super::GroundError;
 use crate::ast::{InitElement, Problem};
@@ -16,8 +16,6 @@ use std::collections::VecDeque;
 
 /// A ground atom: predicate, then argument objects.
 pub(crate) type GroundAtom = Box<[u32]>;
-
-const UNBOUND: u32 = u32::MAX;
 
 /// What the fixpoint found.
 pub(crate) struct Reachable {
@@ -326,16 +324,7 @@ pub(crate) fn ground_over(
 
 /// Whether the (in)equalities among `literals` whose sides are bound hold.
 fn equalities_hold(literals: &[&Literal], binding: &[u32]) -> bool {
-    literals.iter().all(|literal| match literal {
-        Literal::Equal {
-            left,
-            right,
-            positive,
-        } => {
-            let value = |arg: &Arg| arg.resolve(binding);
-            let (left, right) = (value(left), value(right));
-            left == UNBOUND || right == UNBOUND || (left == right) == *positive
-        }
-        Literal::Atom { .. } => true,
-    })
+    literals
+        .iter()
+        .all(|literal| literal.equality_under(binding).unwrap_or(true))
 }

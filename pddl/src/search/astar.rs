@@ -38,6 +38,7 @@ pub fn search(
     h_cache[0] = h0;
     open.push(Reverse((h0 * weight, h0, sequence, root)));
     let mut buffers = Expansion::default();
+    let mut state = Vec::new();
     while let Some(Reverse((f, h, _, id))) = open.pop() {
         // Skip duplicates of expanded states and entries a cheaper path has made stale.
         if closed[id.index()] || f != g[id.index()] + h * weight {
@@ -46,8 +47,7 @@ pub fn search(
         if let Some(outcome) = watch.check(f, &space.statistics) {
             return space.failed(outcome);
         }
-        let state = space.registry.get(id).to_vec();
-        if task.is_goal(&state) {
+        if space.load(id, &mut state) {
             return space.solved(id);
         }
         closed[id.index()] = true;

@@ -19,11 +19,12 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
     }
     let mut queue = VecDeque::from([root]);
     let mut buffers = Expansion::default();
+    let mut state = Vec::new();
     while let Some(id) = queue.pop_front() {
         if let Some(outcome) = watch.check(depth[id.index()], &space.statistics) {
             return space.failed(outcome);
         }
-        let state = space.registry.get(id).to_vec();
+        space.load(id, &mut state);
         space.statistics.expanded += 1;
         let found = space
             .successors

@@ -26,6 +26,7 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
     open.push(Reverse((h0, sequence, root)));
     let mut best = h0;
     let mut buffers = Expansion::default();
+    let mut state = Vec::new();
     while let Some(Reverse((h, _, id))) = open.pop() {
         if closed[id.index()] {
             continue;
@@ -34,8 +35,7 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
         if let Some(outcome) = watch.check(best, &space.statistics) {
             return space.failed(outcome);
         }
-        let state = space.registry.get(id).to_vec();
-        if task.is_goal(&state) {
+        if space.load(id, &mut state) {
             return space.solved(id);
         }
         closed[id.index()] = true;

@@ -31,6 +31,14 @@ impl<'t> Space<'t> {
         }
     }
 
+    /// Copies state `id` into `state` (reused across expansions, so expanding allocates
+    /// nothing); returns whether it satisfies the goal.
+    pub fn load(&self, id: StateId, state: &mut Vec<u64>) -> bool {
+        state.clear();
+        state.extend_from_slice(self.registry.get(id));
+        self.task.is_goal(state)
+    }
+
     /// The result with the plan that leads to `goal`.
     pub fn solved(mut self, goal: StateId) -> SearchResult {
         self.statistics.registered = self.registry.len() as u64;
