@@ -8,3 +8,5 @@
 //! The PDDL toolkit at the hub is the [`pddl`] crate (`apf-pddl`), re-exported here.
 
 pub use apf_pddl as pddl;
+
+pub mod geometry;

@@ -1,0 +1,86 @@
+//! Collision: each geometry as convex parts (parry3d shapes) and the penetration depth between two
+//! placed geometries.
+
+use super::Geometry;
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d::query;
+use parry3d::shape::SharedShape;
+
+/// One convex piece of a geometry's collision shape, placed in the geometry's frame.
+#[derive(Clone)]
+pub struct ConvexPart {
+    /// Where the piece sits in the geometry's frame.
+    pub offset: Isometry3<f32>,
+    /// The piece (a cuboid or a convex polyhedron).
+    pub shape: SharedShape,
+}
+
+impl std::fmt::Debug for ConvexPart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ConvexPart")
+            .field("offset", &self.offset)
+            .field("shape", &self.shape.shape_type())
+            .finish()
+    }
+}
+
+impl ConvexPart {
+    /// An axis-aligned cuboid of full `size` centred at `centre`.
+    pub fn cuboid(centre: Point3<f64>, size: Vector3<f64>) -> ConvexPart {
+        let half = (size / 2.0).cast::<f32>();
+        ConvexPart {
+            offset: Isometry3::translation(centre.x as f32, centre.y as f32, centre.z as f32),
+            shape: SharedShape::cuboid(half.x, half.y, half.z),
+        }
+    }
+
+    /// The convex hull of `points`, or `None` when they span no volume.
+    pub fn hull(points: &[Point3<f64>]) -> Option<ConvexPart> {
+        let points: Vec<_> = points.iter().map(|p| p.cast::<f32>()).collect();
+        Some(ConvexPart {
+            offset: Isometry3::identity(),
+            shape: SharedShape::convex_hull(&points)?,
+        })
+    }
+}
+
+/// How deep two placed geometries interpenetrate, in metres (0 when they touch or are apart):
+/// the deepest overlap between any two of their convex parts.
+///
+/// ```
+/// use apf::geometry::{collision::penetration, Geometry};
+/// use nalgebra::{Isometry3, Vector3};
+/// let block = Geometry::cuboid("block", Vector3::new(0.06, 0.06, 0.06));
+/// let here = Isometry3::identity();
+/// let beside = Isometry3::translation(0.05, 0.0, 0.0);
+/// assert!((penetration(&here, &block, &beside, &block) - 0.01).abs() < 1e-5);
+/// let on_top = Isometry3::translation(0.0, 0.0, 0.06);
+/// assert!(penetration(&here, &block, &on_top, &block) < 1e-6);
+/// ```
+pub fn penetration(
+    pose_a: &Isometry3<f64>,
+    a: &Geometry,
+    pose_b: &Isometry3<f64>,
+    b: &Geometry,
+) -> f64 {
+    let (pose_a, pose_b) = (pose_a.cast::<f32>(), pose_b.cast::<f32>());
+    let mut deepest = 0.0f32;
+    for part_a in &a.parts {
+        let placed_a = pose_a * part_a.offset;
+        for part_b in &b.parts {
+            let placed_b = pose_b * part_b.offset;
+            // Every pair is convex–convex, which parry always supports; an unsupported pair
+            // would mean a new shape kind, and then "no contact" is the safe reading.
+            if let Ok(Some(contact)) = query::contact(
+                &placed_a,
+                part_a.shape.as_ref(),
+                &placed_b,
+                part_b.shape.as_ref(),
+                0.0,
+            ) {
+                deepest = deepest.max(-contact.dist);
+            }
+        }
+    }
+    deepest as f64
+}
