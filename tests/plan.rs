@@ -26,7 +26,7 @@ fn a_plan_is_printed_with_its_cost_line_and_validates() {
         &[
             "plan",
             "domains/blocks.pddl",
-            "problems/blocks-reverse-stack.pddl",
+            "problems/blocks/reverse-stack.pddl",
         ],
     );
     insta::assert_snapshot!(
@@ -40,7 +40,7 @@ fn a_plan_is_printed_with_its_cost_line_and_validates() {
         &[
             "plan",
             "domains/blocks.pddl",
-            "problems/blocks-reverse-stack.pddl",
+            "problems/blocks/reverse-stack.pddl",
             "--plan-file",
             &plan,
         ],
@@ -51,7 +51,7 @@ fn a_plan_is_printed_with_its_cost_line_and_validates() {
         &[
             "validate",
             "domains/blocks.pddl",
-            "problems/blocks-reverse-stack.pddl",
+            "problems/blocks/reverse-stack.pddl",
             &plan,
         ],
     );
@@ -169,7 +169,7 @@ fn unsupported_and_bad_input_have_their_codes() {
         &[
             "plan",
             "domains/blocks.pddl",
-            "problems/blocks-reverse-stack.pddl",
+            "problems/blocks/reverse-stack.pddl",
             "--heuristic",
             "magic",
         ],

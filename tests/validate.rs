@@ -1,6 +1,6 @@
 //! `apf validate`: verdicts, exit codes and messages for people, as snapshots.
 //!
-//! Fixtures: `domains/blocks.pddl`, `problems/blocks-reverse-stack.pddl` and the plans in
+//! Fixtures: `domains/blocks.pddl`, `problems/blocks/reverse-stack.pddl` and the plans in
 //! `tests/fixtures/plans/`. Update snapshots after a deliberate change with
 //! `INSTA_UPDATE=always cargo test --test validate` and review the diff.
 
@@ -15,7 +15,7 @@ fn apf_validate(plan: &str, verbose: bool) -> String {
     }
     args.extend([
         "domains/blocks.pddl",
-        "problems/blocks-reverse-stack.pddl",
+        "problems/blocks/reverse-stack.pddl",
         &plan,
     ]);
     common::run_apf(".", &args)

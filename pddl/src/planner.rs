@@ -5,7 +5,7 @@
 //! use apf_pddl::{parse_domain, parse_problem, search::Outcome};
 //!
 //! let domain = parse_domain(include_str!("../../domains/blocks.pddl")).unwrap();
-//! let problem = parse_problem(include_str!("../../problems/blocks-reverse-stack.pddl")).unwrap();
+//! let problem = parse_problem(include_str!("../../problems/blocks/reverse-stack.pddl")).unwrap();
 //! let solution = solve(&domain, &problem, &Options::default()).unwrap();
 //! assert_eq!(solution.outcome, Outcome::Solved);
 //! assert_eq!(solution.plan.steps.len(), 4); // unstack, put-down, pick-up, stack

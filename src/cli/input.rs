@@ -49,11 +49,28 @@ pub fn print_diagnostics(source: &SourceFile, diagnostics: &[Diagnostic]) {
 /// Reads, parses and checks a domain and a problem. On any error prints it and returns the exit
 /// code to end with; warnings are left to `apf check`.
 pub fn load_task(domain_path: &Path, problem_path: &Path) -> Result<(Domain, Problem), u8> {
-    let fail = |message: String| {
-        eprintln!("error: {message}");
-        exit::INPUT_ERROR
-    };
     let domain_file = load(domain_path).map_err(fail)?;
+    load_task_with(domain_file, problem_path).map(|(domain, problem, _)| (domain, problem))
+}
+
+fn fail(message: String) -> u8 {
+    eprintln!("error: {message}");
+    exit::INPUT_ERROR
+}
+
+/// A domain given as text (a bundled one), loaded as [`load`] would a file.
+pub fn load_text(name: &str, text: &str) -> Loaded {
+    let source = SourceFile::new(name, text);
+    let parsed = parse(&source.text);
+    Loaded { source, parsed }
+}
+
+/// As [`load_task`], with the domain already read; also returns the problem's source, for
+/// pointing at places in it.
+pub fn load_task_with(
+    domain_file: Loaded,
+    problem_path: &Path,
+) -> Result<(Domain, Problem, SourceFile), u8> {
     let problem_file = load(problem_path).map_err(fail)?;
     let domain = match domain_file.parsed {
         Ok(PddlFile::Domain(domain)) => domain,
@@ -92,7 +109,7 @@ pub fn load_task(domain_path: &Path, problem_path: &Path) -> Result<(Domain, Pro
     print_diagnostics(&domain_file.source, &domain_errors);
     print_diagnostics(&problem_file.source, &problem_errors);
     if domain_errors.is_empty() && problem_errors.is_empty() {
-        Ok((domain, problem))
+        Ok((domain, problem, problem_file.source))
     } else {
         Err(exit::INPUT_ERROR)
     }

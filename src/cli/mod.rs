@@ -5,6 +5,7 @@ mod diagnostics;
 mod input;
 pub mod memory;
 mod plan;
+mod scene;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -57,6 +58,13 @@ enum Command {
     /// Exit codes as Fast Downward's driver: 0 solved, 11 unsolvable (space exhausted), 12 no
     /// plan and no proof, 22 out of memory, 23 out of time, 31 bad input, 34 unsupported.
     Plan(plan::Request),
+    /// Show the scene a tabletop problem describes: the tree with world poses, and validity.
+    ///
+    /// Reads the problem through the PDDL checker, builds the scene graph, and checks it:
+    /// one parent per object and no cycle, `clear` and `handempty` as the relations imply,
+    /// children supported by or inside their parent, no two objects interpenetrating, at most
+    /// one object per hand. Exit 0 valid, 1 invalid (each violation listed), 31 bad input.
+    Scene(scene::Request),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///
     /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
@@ -100,6 +108,7 @@ pub fn run() -> ExitCode {
             verbose,
         } => validate::run(&domain, &problem, &plan, verbose),
         Command::Plan(request) => plan::run(&request),
+        Command::Scene(request) => scene::run(&request),
     };
     ExitCode::from(code)
 }

@@ -83,7 +83,7 @@ enum Entry {
 ///
 /// ```
 /// let database = apf::geometry::GeometryDb::bundled();
-/// let block = database.get("block").expect("the bundled database has blocks");
+/// let block = database.get("block-6cm").expect("the bundled database has blocks");
 /// assert_eq!(block.size.z, 0.06);
 /// ```
 #[derive(Clone, Debug)]
@@ -269,14 +269,14 @@ mod tests {
     #[test]
     fn bundled_database_has_the_papers_objects() {
         let database = GeometryDb::bundled();
-        for name in ["table", "block", "colgate", "bowl", "tray", "can"] {
+        for name in ["table-top", "block-6cm", "colgate-box", "bowl-16cm", "tray-30cm", "can-330ml"] {
             assert!(database.get(name).is_some(), "missing {name}");
         }
-        let can = database.get("can").expect("can");
+        let can = database.get("can-330ml").expect("can");
         let top = can.top.expect("a can's lid is flat");
         assert!((top.z - 0.122).abs() < 1e-6);
         assert!(top.area.half.x > 0.02 && top.area.half.x <= 0.033 + 1e-9);
-        let colgate = database.get("colgate").expect("colgate");
+        let colgate = database.get("colgate-box").expect("colgate");
         assert_eq!(colgate.size, Vector3::new(0.19, 0.045, 0.04));
     }
 

@@ -1,0 +1,229 @@
+//! `apf scene PROBLEM`: the scene graph a tabletop problem describes, with world poses and
+//! validity; as DOT, JSON or symbolic PDDL on request.
+
+use super::exit;
+use super::input::{load, load_task_with, load_text};
+use apf::geometry::GeometryDb;
+use apf::pddl::{print_domain, print_problem};
+use apf::report::{scene_dot, SceneReport};
+use apf::scene::{
+    read_scene, symbolic_domain, violations, write_problem, NodeId, NodeKind, PoseFluents, Scene, SceneError,
+    SupportRule, ValidityOptions, BUNDLED_DOMAIN,
+};
+use apf_pddl::SourceFile;
+use clap::ValueEnum;
+use std::path::PathBuf;
+
+/// What `apf scene` is asked.
+#[derive(clap::Args)]
+pub struct Request {
+    /// A problem of the tabletop domain.
+    problem: PathBuf,
+    /// The domain (default: the bundled `domains/tabletop.pddl`).
+    #[arg(long, value_name = "FILE")]
+    domain: Option<PathBuf>,
+    /// The geometry database (default: `tabletop.geometry.toml` beside `--domain`, else the
+    /// bundled one).
+    #[arg(long, value_name = "FILE")]
+    geometry: Option<PathBuf>,
+    /// Write the scene graph as Graphviz DOT to FILE.
+    #[arg(long, value_name = "FILE")]
+    dot: Option<PathBuf>,
+    /// Print the scene as JSON (objects, relations, poses, world poses, validity) instead of
+    /// the tree.
+    #[arg(long, conflicts_with = "symbolic")]
+    json: bool,
+    /// Print the problem without pose fluents, for planners without numbers (Fast Downward),
+    /// instead of the tree.
+    #[arg(long)]
+    symbolic: bool,
+    /// Write the domain without its pose functions to FILE: with `--symbolic`'s problem, a task
+    /// for planners without numeric fluents.
+    #[arg(long, value_name = "FILE")]
+    symbolic_domain: Option<PathBuf>,
+    /// What resting on a surface demands.
+    #[arg(long, value_enum, default_value_t = Rule::CentreOfMass)]
+    support_rule: Rule,
+    /// How far (metres) a centre or footprint may lie beyond its support.
+    #[arg(long, default_value_t = ValidityOptions::default().support_tolerance, value_name = "METRES")]
+    support_tolerance: f64,
+    /// How deep (metres) two objects may overlap.
+    #[arg(long, default_value_t = ValidityOptions::default().penetration_tolerance, value_name = "METRES")]
+    penetration_tolerance: f64,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Rule {
+    /// The child's centre of mass over the support (static stability).
+    CentreOfMass,
+    /// The child's whole footprint within the support.
+    Footprint,
+}
+
+/// Runs the subcommand: exit 0 valid scene, 1 invalid (each violation listed), 31 bad input.
+pub fn run(request: &Request) -> u8 {
+    let options = ValidityOptions {
+        support_rule: match request.support_rule {
+            Rule::CentreOfMass => SupportRule::CentreOfMass,
+            Rule::Footprint => SupportRule::Footprint,
+        },
+        support_tolerance: request.support_tolerance,
+        penetration_tolerance: request.penetration_tolerance,
+    };
+    if !(options.support_tolerance >= 0.0 && options.penetration_tolerance >= 0.0) {
+        eprintln!("error: tolerances must be non-negative numbers of metres");
+        return exit::USAGE;
+    }
+    let (database, domain_file) = match resources(request) {
+        Ok(found) => found,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return exit::INPUT_ERROR;
+        }
+    };
+    let (domain, problem, source) = match load_task_with(domain_file, &request.problem) {
+        Ok(task) => task,
+        Err(code) => return code,
+    };
+    let scene = match read_scene(&problem, &database) {
+        Ok(scene) => scene,
+        Err(SceneError::Invalid(found)) => {
+            println!("{}: invalid scene", source.name);
+            for violation in &found {
+                println!("  - {violation}");
+            }
+            return exit::INVALID;
+        }
+        Err(error) => {
+            report_error(&source, &error);
+            return exit::INPUT_ERROR;
+        }
+    };
+    let found = violations(&scene.graph, &database, &options);
+    if let Some(path) = &request.dot {
+        if let Err(error) = std::fs::write(path, scene_dot(&scene.graph)) {
+            eprintln!("error: cannot write {}: {error}", path.display());
+            return exit::INPUT_ERROR;
+        }
+    }
+    if let Some(path) = &request.symbolic_domain {
+        if let Err(error) = std::fs::write(path, print_domain(&symbolic_domain(&domain))) {
+            eprintln!("error: cannot write {}: {error}", path.display());
+            return exit::INPUT_ERROR;
+        }
+    }
+    let valid = found.is_empty();
+    if request.symbolic {
+        print!("{}", print_problem(&write_problem(&scene, &database, PoseFluents::Omit)));
+    } else if request.json {
+        let report = SceneReport::new(&scene, &database, found);
+        match serde_json::to_string_pretty(&report) {
+            Ok(text) => println!("{text}"),
+            Err(error) => {
+                eprintln!("error: cannot write JSON: {error}");
+                return exit::INPUT_ERROR;
+            }
+        }
+    } else {
+        print_tree(&scene, &database);
+        if valid {
+            println!("valid: every object supported, none interpenetrating, clear and handempty consistent");
+        } else {
+            println!("invalid scene:");
+            for violation in &found {
+                println!("  - {violation}");
+            }
+        }
+    }
+    if valid {
+        exit::SUCCESS
+    } else {
+        exit::INVALID
+    }
+}
+
+fn resources(request: &Request) -> Result<(GeometryDb, super::input::Loaded), String> {
+    let domain_file = match &request.domain {
+        Some(path) => load(path)?,
+        None => load_text("tabletop.pddl (bundled)", BUNDLED_DOMAIN),
+    };
+    let beside = request
+        .domain
+        .as_ref()
+        .map(|domain| domain.with_file_name("tabletop.geometry.toml"))
+        .filter(|path| path.is_file());
+    let database = match request.geometry.as_ref().or(beside.as_ref()) {
+        Some(path) => GeometryDb::load(path).map_err(|error| error.to_string())?,
+        None => GeometryDb::bundled(),
+    };
+    Ok((database, domain_file))
+}
+
+fn report_error(source: &SourceFile, error: &SceneError) {
+    match error.span().filter(|span| span.end > span.start) {
+        Some(span) => {
+            let at = source.location(span.start);
+            eprintln!("{}:{}:{}: error: {error}", source.name, at.line, at.column);
+            eprintln!("  | {}", source.line_text(at.line).trim_end());
+        }
+        None => eprintln!("{}: error: {error}", source.name),
+    }
+}
+
+fn print_tree(scene: &Scene, database: &GeometryDb) {
+    let graph = &scene.graph;
+    let robots = graph.robots().count();
+    println!(
+        "scene {}: {} objects, {} robot{} (poses in mm and degrees; world = centre of the base)",
+        scene.name,
+        graph.object_count(),
+        robots,
+        if robots == 1 { "" } else { "s" }
+    );
+    let table = graph.table();
+    println!(
+        "{} [{}]",
+        graph.name(table),
+        graph.geometry_name(table).unwrap_or_default()
+    );
+    print_children(scene, database, table, "");
+    for robot in graph.robots() {
+        let held = graph.children(robot);
+        println!(
+            "{} [robot{}]",
+            graph.name(robot),
+            if held.is_empty() { ", hand empty" } else { "" }
+        );
+        print_children(scene, database, robot, "");
+    }
+}
+
+fn print_children(scene: &Scene, database: &GeometryDb, id: NodeId, indent: &str) {
+    let graph = &scene.graph;
+    let children = graph.children(id);
+    for (index, (child, relation)) in children.iter().enumerate() {
+        let last = index + 1 == children.len();
+        let NodeKind::Object { geometry, pose } = &graph.node(*child).kind else {
+            continue;
+        };
+        let world = graph
+            .world_pose(*child, database)
+            .map(|pose| {
+                let t = pose.translation.vector * 1000.0;
+                let yaw = pose.rotation.euler_angles().2.to_degrees();
+                format!("world ({:7.1} {:7.1} {:7.1}) {yaw:6.1}°", t.x, t.y, t.z)
+            })
+            .unwrap_or_else(|| "world unknown".into());
+        println!(
+            "{indent}{} {relation} {} [{geometry}]  pose ({:7.1} {:7.1}) {:6.1}°  {world}",
+            if last { "└─" } else { "├─" },
+            graph.name(*child),
+            pose.x * 1000.0,
+            pose.y * 1000.0,
+            pose.yaw.to_degrees(),
+        );
+        let deeper = format!("{indent}{}", if last { "   " } else { "│  " });
+        print_children(scene, database, *child, &deeper);
+    }
+}
+
