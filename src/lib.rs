@@ -10,5 +10,5 @@
 pub use apf_pddl as pddl;
 
 pub mod geometry;
-pub mod scene;
 pub mod report;
+pub mod scene;

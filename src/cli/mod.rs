@@ -30,7 +30,7 @@ pub mod exit {
 #[derive(Parser)]
 #[command(name = "apf", version, about, long_about = None)]
 #[command(
-    after_help = "Exit codes: 0 success, 2 usage error, 31 input error (unreadable file, PDDL syntax or semantic error)."
+    after_help = "Exit codes: 0 success, 1 negative verdict (invalid plan or scene), 2 usage error, 11 unsolvable, 12 no plan found, 22 out of memory, 23 out of time, 31 input error (unreadable file, PDDL syntax or semantic error, bad scene data), 34 unsupported."
 )]
 struct Cli {
     #[command(subcommand)]

@@ -7,8 +7,8 @@ use apf::geometry::GeometryDb;
 use apf::pddl::{print_domain, print_problem};
 use apf::report::{scene_dot, SceneReport};
 use apf::scene::{
-    read_scene, symbolic_domain, violations, write_problem, NodeId, NodeKind, PoseFluents, Scene, SceneError,
-    SupportRule, ValidityOptions, BUNDLED_DOMAIN,
+    read_scene, symbolic_domain, violations, write_problem, NodeId, NodeKind, PoseFluents, Scene,
+    SceneError, SupportRule, ValidityOptions, BUNDLED_DOMAIN,
 };
 use apf_pddl::SourceFile;
 use clap::ValueEnum;
@@ -114,7 +114,10 @@ pub fn run(request: &Request) -> u8 {
     }
     let valid = found.is_empty();
     if request.symbolic {
-        print!("{}", print_problem(&write_problem(&scene, &database, PoseFluents::Omit)));
+        print!(
+            "{}",
+            print_problem(&write_problem(&scene, &database, PoseFluents::Omit))
+        );
     } else if request.json {
         let report = SceneReport::new(&scene, &database, found);
         match serde_json::to_string_pretty(&report) {
@@ -226,4 +229,3 @@ fn print_children(scene: &Scene, database: &GeometryDb, id: NodeId, indent: &str
         print_children(scene, database, *child, &deeper);
     }
 }
-

@@ -269,7 +269,14 @@ mod tests {
     #[test]
     fn bundled_database_has_the_papers_objects() {
         let database = GeometryDb::bundled();
-        for name in ["table-top", "block-6cm", "colgate-box", "bowl-16cm", "tray-30cm", "can-330ml"] {
+        for name in [
+            "table-top",
+            "block-6cm",
+            "colgate-box",
+            "bowl-16cm",
+            "tray-30cm",
+            "can-330ml",
+        ] {
             assert!(database.get(name).is_some(), "missing {name}");
         }
         let can = database.get("can-330ml").expect("can");

@@ -100,7 +100,10 @@ impl SceneReport {
             robots: graph
                 .robots()
                 .map(|robot| {
-                    let held = graph.children(robot).first().map(|(id, _)| graph.name(*id).to_string());
+                    let held = graph
+                        .children(robot)
+                        .first()
+                        .map(|(id, _)| graph.name(*id).to_string());
                     (graph.name(robot).to_string(), held)
                 })
                 .collect(),

@@ -223,7 +223,9 @@ pub fn read_scene(problem: &Problem, database: &GeometryDb) -> Result<Scene, Sce
 
     let mut graph = SceneGraph::new(table, &geometry_of(table)?);
     for robot in names_of(&declared, |d| d == Declared::Robot) {
-        graph.add_robot(robot).map_err(|_| SceneError::TableCount(1))?;
+        graph
+            .add_robot(robot)
+            .map_err(|_| SceneError::TableCount(1))?;
     }
     let items = names_of(&declared, Declared::is_item);
     let mut geometries = BTreeMap::new();
@@ -271,11 +273,13 @@ pub fn read_scene(problem: &Problem, database: &GeometryDb) -> Result<Scene, Sce
                 continue;
             }
             let pose = facts.pose(item)?;
-            let parent_id = graph.find(parent).ok_or_else(|| SceneError::WrongArgument {
-                fact: format!("({relation} {item} {parent})"),
-                reason: format!("`{parent}` is not in the scene"),
-                span: Span::default(),
-            })?;
+            let parent_id = graph
+                .find(parent)
+                .ok_or_else(|| SceneError::WrongArgument {
+                    fact: format!("({relation} {item} {parent})"),
+                    reason: format!("`{parent}` is not in the scene"),
+                    span: Span::default(),
+                })?;
             graph
                 .add_object(item, &geometries[item], parent_id, relation, pose)
                 .map_err(|error| SceneError::WrongArgument {
@@ -383,7 +387,11 @@ fn declarations(objects: &[TypedName]) -> Result<BTreeMap<String, Declared>, Sce
             Type::Named(name) => name.text.clone(),
             Type::Either { types, .. } => format!(
                 "(either {})",
-                types.iter().map(|t| t.text.as_str()).collect::<Vec<_>>().join(" ")
+                types
+                    .iter()
+                    .map(|t| t.text.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" ")
             ),
         };
         let kind = match ty.as_str() {
@@ -417,7 +425,10 @@ struct Facts {
 }
 
 impl Facts {
-    fn collect(problem: &Problem, declared: &BTreeMap<String, Declared>) -> Result<Facts, SceneError> {
+    fn collect(
+        problem: &Problem,
+        declared: &BTreeMap<String, Declared>,
+    ) -> Result<Facts, SceneError> {
         let mut facts = Facts::default();
         for element in &problem.init {
             match element {
@@ -434,17 +445,35 @@ impl Facts {
         Ok(facts)
     }
 
-    fn add_atom(&mut self, atom: &Atom<Name>, declared: &BTreeMap<String, Declared>) -> Result<(), SceneError> {
+    fn add_atom(
+        &mut self,
+        atom: &Atom<Name>,
+        declared: &BTreeMap<String, Declared>,
+    ) -> Result<(), SceneError> {
         let fact = atom_text(atom);
         let args: Vec<&str> = atom.args.iter().map(Name::as_str).collect();
         let (wanted, expected): (&[&[Declared]], &str) = match atom.predicate.as_str() {
-            "on" => (&[ITEM, &[Declared::Table, Declared::Solid, Declared::Item]], "(on ?item ?table-or-solid)"),
-            "in" => (&[ITEM, &[Declared::Container, Declared::Item]], "(in ?item ?container)"),
+            "on" => (
+                &[ITEM, &[Declared::Table, Declared::Solid, Declared::Item]],
+                "(on ?item ?table-or-solid)",
+            ),
+            "in" => (
+                &[ITEM, &[Declared::Container, Declared::Item]],
+                "(in ?item ?container)",
+            ),
             "has" => (&[&[Declared::Robot], ITEM], "(has ?robot ?item)"),
             "clear" => (&[ITEM], "(clear ?item)"),
             "handempty" => (&[&[Declared::Robot]], "(handempty ?robot)"),
             "geometry" => (
-                &[&[Declared::Table, Declared::Solid, Declared::Container, Declared::Item], &[Declared::Shape]],
+                &[
+                    &[
+                        Declared::Table,
+                        Declared::Solid,
+                        Declared::Container,
+                        Declared::Item,
+                    ],
+                    &[Declared::Shape],
+                ],
                 "(geometry ?table-or-item ?shape)",
             ),
             _ => {
@@ -474,7 +503,8 @@ impl Facts {
                 Some(d) if !allowed.contains(d) => {
                     return Err(SceneError::WrongArgument {
                         fact,
-                        reason: format!("`{arg}` is a {d:?}, but the fact is {expected}").to_lowercase(),
+                        reason: format!("`{arg}` is a {d:?}, but the fact is {expected}")
+                            .to_lowercase(),
                         span: atom.span,
                     })
                 }
@@ -483,16 +513,32 @@ impl Facts {
         }
         let owned = |i: usize| args[i].to_string();
         match atom.predicate.as_str() {
-            "on" => self.parents.entry(owned(0)).or_default().push((owned(1), Relation::On)),
-            "in" => self.parents.entry(owned(0)).or_default().push((owned(1), Relation::In)),
-            "has" => self.parents.entry(owned(1)).or_default().push((owned(0), Relation::Has)),
+            "on" => self
+                .parents
+                .entry(owned(0))
+                .or_default()
+                .push((owned(1), Relation::On)),
+            "in" => self
+                .parents
+                .entry(owned(0))
+                .or_default()
+                .push((owned(1), Relation::In)),
+            "has" => self
+                .parents
+                .entry(owned(1))
+                .or_default()
+                .push((owned(0), Relation::Has)),
             "clear" => {
                 self.clear.insert(owned(0));
             }
             "handempty" => {
                 self.handempty.insert(owned(0));
             }
-            _ => self.geometry.entry(owned(0)).or_default().push((owned(1), atom.span)),
+            _ => self
+                .geometry
+                .entry(owned(0))
+                .or_default()
+                .push((owned(1), atom.span)),
         }
         Ok(())
     }
@@ -560,7 +606,11 @@ impl Facts {
                 function,
             })
         };
-        Ok(Pose2::new(require("x")?, require("y")?, get("yaw").unwrap_or(0.0)))
+        Ok(Pose2::new(
+            require("x")?,
+            require("y")?,
+            get("yaw").unwrap_or(0.0),
+        ))
     }
 }
 
@@ -611,14 +661,20 @@ pub fn write_problem(scene: &Scene, database: &GeometryDb, poses: PoseFluents) -
     let table = graph.table();
     let mut objects = vec![typed(graph.name(table), "table")];
     objects.extend(graph.robots().map(|r| typed(graph.name(r), "robot")));
-    let shapes: BTreeSet<&str> = graph.nodes().filter_map(|id| graph.geometry_name(id)).collect();
+    let shapes: BTreeSet<&str> = graph
+        .nodes()
+        .filter_map(|id| graph.geometry_name(id))
+        .collect();
     objects.extend(shapes.iter().map(|shape| typed(shape, "shape")));
     for id in graph.objects() {
         let container = graph
             .geometry_name(id)
             .and_then(|g| database.get(g))
             .is_some_and(|g| g.is_container());
-        objects.push(typed(graph.name(id), if container { "container" } else { "solid" }));
+        objects.push(typed(
+            graph.name(id),
+            if container { "container" } else { "solid" },
+        ));
     }
 
     let order = graph.topological();
@@ -652,7 +708,10 @@ pub fn write_problem(scene: &Scene, database: &GeometryDb, poses: PoseFluents) -
             let pose = graph.pose(id).unwrap_or_default();
             for (function, value) in [("x", pose.x), ("y", pose.y), ("yaw", pose.yaw)] {
                 init.push(InitElement::Assign {
-                    function: FunctionTerm::new(Name::new(function), vec![Name::new(graph.name(id))]),
+                    function: FunctionTerm::new(
+                        Name::new(function),
+                        vec![Name::new(graph.name(id))],
+                    ),
                     value,
                     span: Span::default(),
                 });

@@ -199,11 +199,18 @@ impl SceneGraph {
         Ok(id)
     }
 
-    fn check_parent(&self, child: &str, parent: NodeId, relation: Relation) -> Result<(), GraphError> {
+    fn check_parent(
+        &self,
+        child: &str,
+        parent: NodeId,
+        relation: Relation,
+    ) -> Result<(), GraphError> {
         let fits = matches!(
             (relation, &self.node(parent).kind),
-            (Relation::On, NodeKind::Table { .. } | NodeKind::Object { .. })
-                | (Relation::In, NodeKind::Object { .. })
+            (
+                Relation::On,
+                NodeKind::Table { .. } | NodeKind::Object { .. }
+            ) | (Relation::In, NodeKind::Object { .. })
                 | (Relation::Has, NodeKind::Robot { .. })
         );
         if fits {
@@ -371,7 +378,9 @@ impl SceneGraph {
         if !matches!(self.node(id).kind, NodeKind::Object { .. }) {
             return Err(GraphError::NotAnObject(name));
         }
-        let (parent, relation) = self.parent(id).ok_or(GraphError::NotAnObject(name.clone()))?;
+        let (parent, relation) = self
+            .parent(id)
+            .ok_or(GraphError::NotAnObject(name.clone()))?;
         for (child, _) in self.children(id) {
             let pose = self.pose(child).unwrap_or_default();
             self.move_to(child, parent, relation, pose)?;

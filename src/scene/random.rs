@@ -30,9 +30,15 @@ impl Default for RandomScene {
     fn default() -> RandomScene {
         RandomScene {
             objects: 4,
-            geometries: ["block-6cm", "block-6cm", "colgate-box", "bowl-16cm", "can-330ml"]
-                .map(String::from)
-                .to_vec(),
+            geometries: [
+                "block-6cm",
+                "block-6cm",
+                "colgate-box",
+                "bowl-16cm",
+                "can-330ml",
+            ]
+            .map(String::from)
+            .to_vec(),
             region: Rect2::new(Point2::origin(), Vector2::new(0.25, 0.2)),
             random_yaw: true,
             stack_probability: 0.5,
@@ -43,8 +49,8 @@ impl Default for RandomScene {
 }
 
 impl RandomScene {
-    /// Draws a valid scene: a table `table`, a robot `pr2`, objects named after their geometry
-    /// (`block1`, `block2`, `colgate1`, ...). Objects that find no free, supported spot are left
+    /// Draws a valid scene: a table `table`, a robot `pr2`, objects named after their geometry's
+    /// first word (`block1`, `block2`, `colgate1`, ...). Objects that find no free, supported spot are left
     /// out, so the count can fall short of `objects` in crowded settings.
     pub fn draw(&self, database: &GeometryDb, rng: &mut impl Rng) -> SceneGraph {
         let mut scene = SceneGraph::new("table", "table-top");
@@ -60,16 +66,21 @@ impl RandomScene {
             if database.get(geometry_name).is_none() {
                 continue;
             }
-            let count = counts.entry(geometry_name).or_default();
+            // `block-6cm` gives `block1`, `block2`, ...: object names must differ from geometry
+            // names, which share PDDL's one namespace.
+            let stem = geometry_name.split('-').next().unwrap_or(geometry_name);
+            let count = counts.entry(stem).or_default();
             *count += 1;
-            let name = format!("{geometry_name}{count}");
+            let name = format!("{stem}{count}");
             if scene.is_clear(robot) && rng.random_bool(self.hold_probability) {
-                let added = scene.add_object(&name, geometry_name, robot, Relation::Has, Pose2::default());
+                let added =
+                    scene.add_object(&name, geometry_name, robot, Relation::Has, Pose2::default());
                 debug_assert!(added.is_ok());
                 continue;
             }
             for _ in 0..self.attempts {
-                let Some((parent, relation, pose)) = self.propose(&scene, database, geometry_name, rng)
+                let Some((parent, relation, pose)) =
+                    self.propose(&scene, database, geometry_name, rng)
                 else {
                     continue;
                 };
@@ -107,7 +118,8 @@ impl RandomScene {
                 }
             })
             .collect();
-        let (parent, relation) = if !supports.is_empty() && rng.random_bool(self.stack_probability) {
+        let (parent, relation) = if !supports.is_empty() && rng.random_bool(self.stack_probability)
+        {
             supports[rng.random_range(0..supports.len())]
         } else {
             (scene.table(), Relation::On)
@@ -131,7 +143,9 @@ impl RandomScene {
         );
         let fits = match relation {
             // The whole footprint inside the walls, with a millimetre to spare.
-            Relation::In => footprint_fits(&geometry.footprint, position, yaw, surface.area.half, 0.001),
+            Relation::In => {
+                footprint_fits(&geometry.footprint, position, yaw, surface.area.half, 0.001)
+            }
             // On the table the footprint stays on the table top; on an object the centre is over
             // its top (static stability), as the position above guarantees.
             _ if parent == scene.table() => {

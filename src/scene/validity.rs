@@ -379,7 +379,13 @@ mod tests {
             .add_object("block2", "block-6cm", table, Relation::On, Pose2::default())
             .expect("fresh name");
         let upper = scene
-            .add_object("colgate", "colgate-box", lower, Relation::On, Pose2::new(0.02, 0.0, 0.0))
+            .add_object(
+                "colgate",
+                "colgate-box",
+                lower,
+                Relation::On,
+                Pose2::new(0.02, 0.0, 0.0),
+            )
             .expect("fresh name");
         (scene, lower, upper)
     }
