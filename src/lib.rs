@@ -10,5 +10,7 @@
 pub use apf_pddl as pddl;
 
 pub mod geometry;
+pub mod render;
 pub mod report;
 pub mod scene;
+pub mod sensor;
