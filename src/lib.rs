@@ -9,6 +9,7 @@
 
 pub use apf_pddl as pddl;
 
+pub mod filter;
 pub mod geometry;
 pub mod render;
 pub mod report;

@@ -5,6 +5,7 @@ mod diagnostics;
 mod input;
 pub mod memory;
 mod plan;
+mod render;
 mod scene;
 mod validate;
 
@@ -65,6 +66,13 @@ enum Command {
     /// children supported by or inside their parent, no two objects interpenetrating, at most
     /// one object per hand. Exit 0 valid, 1 invalid (each violation listed), 31 bad input.
     Scene(scene::Request),
+    /// Render the depth image a camera sees of a scene; optionally through the simulated
+    /// Kinect, optionally scored against an observed depth image.
+    ///
+    /// Exit 0 rendered, 1 the axioms describe no valid scene graph, 2 nothing asked for, 31
+    /// bad input (scene, camera, observed image: wrong size, not 16-bit grayscale, truncated,
+    /// no valid pixel).
+    Render(render::Request),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///
     /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
@@ -109,6 +117,7 @@ pub fn run() -> ExitCode {
         } => validate::run(&domain, &problem, &plan, verbose),
         Command::Plan(request) => plan::run(&request),
         Command::Scene(request) => scene::run(&request),
+        Command::Render(request) => render::run(&request),
     };
     ExitCode::from(code)
 }

@@ -14,18 +14,64 @@ use apf_pddl::SourceFile;
 use clap::ValueEnum;
 use std::path::PathBuf;
 
-/// What `apf scene` is asked.
+/// Where a scene comes from: a problem, its domain and geometry database.
 #[derive(clap::Args)]
-pub struct Request {
+pub struct SceneSource {
     /// A problem of the tabletop domain.
-    problem: PathBuf,
+    pub problem: PathBuf,
     /// The domain (default: the bundled `domains/tabletop.pddl`).
     #[arg(long, value_name = "FILE")]
-    domain: Option<PathBuf>,
+    pub domain: Option<PathBuf>,
     /// The geometry database (default: `tabletop.geometry.toml` beside `--domain`, else the
     /// bundled one).
     #[arg(long, value_name = "FILE")]
-    geometry: Option<PathBuf>,
+    pub geometry: Option<PathBuf>,
+}
+
+/// A scene read and checked.
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// Its domain.
+    pub domain: apf::pddl::Domain,
+    /// The geometry database.
+    pub database: GeometryDb,
+}
+
+/// Reads a scene: the problem through the PDDL checker, then the axioms into a graph. Prints
+/// what is wrong and returns the exit code on failure: 1 when the axioms describe no valid
+/// graph, 31 for bad input.
+pub fn load_scene(source: &SceneSource) -> Result<Loaded, u8> {
+    let (database, domain_file) = resources(source).map_err(|message| {
+        eprintln!("error: {message}");
+        exit::INPUT_ERROR
+    })?;
+    let (domain, problem, text) = load_task_with(domain_file, &source.problem)?;
+    match read_scene(&problem, &database) {
+        Ok(scene) => Ok(Loaded {
+            scene,
+            domain,
+            database,
+        }),
+        Err(SceneError::Invalid(found)) => {
+            println!("{}: invalid scene", text.name);
+            for violation in &found {
+                println!("  - {violation}");
+            }
+            Err(exit::INVALID)
+        }
+        Err(error) => {
+            report_error(&text, &error);
+            Err(exit::INPUT_ERROR)
+        }
+    }
+}
+
+/// What `apf scene` is asked.
+#[derive(clap::Args)]
+pub struct Request {
+    #[command(flatten)]
+    source: SceneSource,
     /// Write the scene graph as Graphviz DOT to FILE.
     #[arg(long, value_name = "FILE")]
     dot: Option<PathBuf>,
@@ -74,30 +120,13 @@ pub fn run(request: &Request) -> u8 {
         eprintln!("error: tolerances must be non-negative numbers of metres");
         return exit::USAGE;
     }
-    let (database, domain_file) = match resources(request) {
-        Ok(found) => found,
-        Err(message) => {
-            eprintln!("error: {message}");
-            return exit::INPUT_ERROR;
-        }
-    };
-    let (domain, problem, source) = match load_task_with(domain_file, &request.problem) {
-        Ok(task) => task,
+    let Loaded {
+        scene,
+        domain,
+        database,
+    } = match load_scene(&request.source) {
+        Ok(loaded) => loaded,
         Err(code) => return code,
-    };
-    let scene = match read_scene(&problem, &database) {
-        Ok(scene) => scene,
-        Err(SceneError::Invalid(found)) => {
-            println!("{}: invalid scene", source.name);
-            for violation in &found {
-                println!("  - {violation}");
-            }
-            return exit::INVALID;
-        }
-        Err(error) => {
-            report_error(&source, &error);
-            return exit::INPUT_ERROR;
-        }
     };
     let found = violations(&scene.graph, &database, &options);
     if let Some(path) = &request.dot {
@@ -145,7 +174,7 @@ pub fn run(request: &Request) -> u8 {
     }
 }
 
-fn resources(request: &Request) -> Result<(GeometryDb, super::input::Loaded), String> {
+fn resources(request: &SceneSource) -> Result<(GeometryDb, super::input::Loaded), String> {
     let domain_file = match &request.domain {
         Some(path) => load(path)?,
         None => load_text("tabletop.pddl (bundled)", BUNDLED_DOMAIN),

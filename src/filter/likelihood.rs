@@ -1,0 +1,236 @@
+//! The measurement model log p(z | x): how well a rendered hypothesis explains the observed
+//! depth image.
+//!
+//! Two models, selectable: the paper's sliding-window sum of squared differences, and a robust
+//! per-pixel model — a Gaussian with the Kinect's depth-dependent σ mixed with a uniform outlier
+//! term, as 3DP3 and DBOT use. Pixels without an observed reading are ignored. Everything is in
+//! log space, so nothing underflows. The score of a hypothesis is computed only inside its
+//! region of interest: outside it every hypothesis renders the same background, whose per-pixel
+//! terms are computed once, so the total is exact at a fraction of the cost.
+
+use crate::render::{Placed, Renderer, Workspace};
+use crate::sensor::{DepthImage, KinectNoise};
+use rayon::prelude::*;
+
+/// Which comparison scores a rendering.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LikelihoodModel {
+    /// The paper's comparison: each rendered pixel is matched with the nearest observed depth
+    /// within a window of `radius` pixels around it (so a one-pixel misalignment costs
+    /// nothing), and the squared difference, capped at `cap` metres², is scored as a Gaussian
+    /// of standard deviation `sigma`: log p = −Σ min(d², cap²) / 2σ².
+    SlidingWindowSsd {
+        /// Window half-size in pixels (0: plain per-pixel SSD).
+        radius: u32,
+        /// Standard deviation, metres.
+        sigma: f64,
+        /// Largest difference counted, metres.
+        cap: f64,
+    },
+    /// Per pixel: (1 − outlier) · N(observed; rendered, σ(rendered)² + model_sigma²) + outlier /
+    /// range, with σ(z) the Kinect v1's axial noise.
+    Robust {
+        /// Probability that a reading is unrelated to the rendered surface.
+        outlier: f64,
+        /// The range of an unrelated reading (metres): the uniform density is 1 / range.
+        range: f64,
+        /// Extra spread for what the model gets wrong (pose discretisation, mesh detail), metres.
+        model_sigma: f64,
+    },
+}
+
+impl LikelihoodModel {
+    /// The robust model with 10% outliers over the Kinect's 4.5 m range and 3 mm model error.
+    pub fn robust() -> LikelihoodModel {
+        LikelihoodModel::Robust {
+            outlier: 0.1,
+            range: 4.5,
+            model_sigma: 0.003,
+        }
+    }
+
+    /// The paper's sliding-window SSD: a 1-pixel window, σ = 1 cm, differences capped at 5 cm.
+    pub fn sliding_window_ssd() -> LikelihoodModel {
+        LikelihoodModel::SlidingWindowSsd {
+            radius: 1,
+            sigma: 0.01,
+            cap: 0.05,
+        }
+    }
+}
+
+/// Why a likelihood could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum LikelihoodError {
+    /// The observation's size differs from the renderer's camera.
+    #[error("the observation is {width} x {height} pixels, but the camera renders {camera_width} x {camera_height}")]
+    Size {
+        /// Observation width.
+        width: u32,
+        /// Observation height.
+        height: u32,
+        /// Camera width.
+        camera_width: u32,
+        /// Camera height.
+        camera_height: u32,
+    },
+    /// The observation has no valid pixel.
+    #[error("the observation has no valid pixel")]
+    Empty,
+}
+
+/// The measurement model bound to one observation.
+#[derive(Clone, Debug)]
+pub struct Likelihood {
+    model: LikelihoodModel,
+    observation: DepthImage,
+    background_terms: Vec<f32>,
+    background_total: f64,
+    kinect: KinectNoise,
+}
+
+impl Likelihood {
+    /// The model for `observation`, with the background's per-pixel terms precomputed.
+    pub fn new(
+        model: LikelihoodModel,
+        observation: DepthImage,
+        renderer: &Renderer,
+    ) -> Result<Likelihood, LikelihoodError> {
+        let camera = renderer.camera().intrinsics;
+        if (observation.width(), observation.height()) != (camera.width, camera.height) {
+            return Err(LikelihoodError::Size {
+                width: observation.width(),
+                height: observation.height(),
+                camera_width: camera.width,
+                camera_height: camera.height,
+            });
+        }
+        if observation.valid_count() == 0 {
+            return Err(LikelihoodError::Empty);
+        }
+        let mut likelihood = Likelihood {
+            model,
+            observation,
+            background_terms: Vec::new(),
+            background_total: 0.0,
+            kinect: KinectNoise::default(),
+        };
+        let background = renderer.background();
+        let width = background.width() as usize;
+        likelihood.background_terms = background
+            .data()
+            .iter()
+            .enumerate()
+            .map(|(index, rendered)| likelihood.term(index % width, index / width, *rendered))
+            .collect();
+        likelihood.background_total = likelihood.background_terms.iter().map(|t| *t as f64).sum();
+        Ok(likelihood)
+    }
+
+    /// The observation.
+    pub fn observation(&self) -> &DepthImage {
+        &self.observation
+    }
+
+    /// The model.
+    pub fn model(&self) -> LikelihoodModel {
+        self.model
+    }
+
+    /// log p(z | x) of the hypothesis last rendered into `workspace`: the background's total
+    /// plus, inside the region of interest, how each pixel's term departs from the background's.
+    pub fn score(&self, workspace: &Workspace) -> f64 {
+        let roi = workspace.roi();
+        let depth = workspace.depth().data();
+        let width = self.observation.width() as usize;
+        let mut change = 0.0f64;
+        for v in roi.v0 as usize..roi.v1 as usize {
+            let mut row = 0.0f32;
+            for u in roi.u0 as usize..roi.u1 as usize {
+                let index = v * width + u;
+                row += self.term(u, v, depth[index]) - self.background_terms[index];
+            }
+            change += row as f64;
+        }
+        self.background_total + change
+    }
+
+    /// log p(z | x) of a whole rendered image, every pixel visited: what [`Likelihood::score`]
+    /// computes faster.
+    pub fn score_image(&self, rendered: &DepthImage) -> f64 {
+        let width = rendered.width() as usize;
+        rendered
+            .data()
+            .iter()
+            .enumerate()
+            .map(|(index, depth)| self.term(index % width, index / width, *depth) as f64)
+            .sum()
+    }
+
+    /// Renders and scores many hypotheses in parallel (rayon; one workspace per worker).
+    pub fn score_many(&self, renderer: &Renderer, hypotheses: &[Vec<Placed>]) -> Vec<f64> {
+        hypotheses
+            .par_iter()
+            .map_init(
+                || renderer.workspace(),
+                |workspace, objects| {
+                    renderer.render(objects, workspace);
+                    self.score(workspace)
+                },
+            )
+            .collect()
+    }
+
+    /// One pixel's log-likelihood term for a rendered depth (0 = nothing rendered there).
+    #[inline]
+    fn term(&self, u: usize, v: usize, rendered: f32) -> f32 {
+        let width = self.observation.width() as usize;
+        let observed = self.observation.data();
+        match self.model {
+            LikelihoodModel::Robust {
+                outlier,
+                range,
+                model_sigma,
+            } => {
+                let z = observed[v * width + u];
+                if z <= 0.0 {
+                    return 0.0;
+                }
+                let uniform = (outlier / range) as f32;
+                if rendered <= 0.0 {
+                    return uniform.ln();
+                }
+                let sigma_sensor = self.kinect.sigma(rendered as f64);
+                let variance = (sigma_sensor * sigma_sensor + model_sigma * model_sigma) as f32;
+                let d = z - rendered;
+                let gaussian = (-(d * d) / (2.0 * variance)).exp()
+                    / (2.0 * std::f32::consts::PI * variance).sqrt();
+                ((1.0 - outlier as f32) * gaussian + uniform).ln()
+            }
+            LikelihoodModel::SlidingWindowSsd { radius, sigma, cap } => {
+                let height = self.observation.height() as usize;
+                let radius = radius as usize;
+                let cap = (cap * cap) as f32;
+                let mut best = f32::INFINITY;
+                for y in v.saturating_sub(radius)..(v + radius + 1).min(height) {
+                    for x in u.saturating_sub(radius)..(u + radius + 1).min(width) {
+                        let z = observed[y * width + x];
+                        if z > 0.0 {
+                            let d = if rendered > 0.0 {
+                                z - rendered
+                            } else {
+                                f32::INFINITY
+                            };
+                            best = best.min(d * d);
+                        }
+                    }
+                }
+                if best == f32::INFINITY && observed[v * width + u] <= 0.0 {
+                    // No reading anywhere near: nothing to compare.
+                    return 0.0;
+                }
+                -best.min(cap) / (2.0 * (sigma * sigma) as f32)
+            }
+        }
+    }
+}
