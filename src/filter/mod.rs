@@ -1,6 +1,53 @@
-//! The axiomatic particle filter. So far its measurement model: [`likelihood`], log p(z | x) of
-//! a rendered hypothesis given the observed depth image.
+//! The axiomatic particle filter: a belief over scene graphs from depth images.
+//!
+//! The belief factors as the design says: discrete graph hypotheses ([`hypotheses`]: every
+//! plausible scene graph of the known objects, or MCMC samples past a budget), and per graph a
+//! cloud of particles holding each object's 2D pose in its parent's frame. One module per step
+//! of the loop: [`initialize`] (uniform or data-driven), [`predict`] (a robot action),
+//! [`diffuse`] (annealed Gaussian, invalid moves refused), [`likelihood`] (render and score),
+//! [`resample`] (systematic within a graph, particles shared across graphs by posterior with a
+//! floor), [`estimate`] (posterior over graph classes, MAP graph and poses, convergence).
+//! [`Belief`] runs the loop.
 
+mod belief;
+pub mod diffuse;
+pub mod evaluation;
+pub mod estimate;
+pub mod hypotheses;
+pub mod initialize;
 pub mod likelihood;
+mod model;
+pub mod predict;
+pub mod resample;
 
+pub use belief::{Belief, IterationStats};
+pub use estimate::{Estimate, GraphPosterior, ObjectEstimate};
+pub use hypotheses::{KnownObject, Parent, Structure};
 pub use likelihood::{Likelihood, LikelihoodError, LikelihoodModel};
+pub use model::{Convergence, FilterConfig, Initialization, Model, ModelError};
+pub use predict::{Action, Destination};
+
+use crate::scene::Pose2;
+
+/// One sample of the continuous state within a graph: each object's pose in its parent's
+/// support frame (unused for absent and held objects), and its last measured log-likelihood.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Particle {
+    /// Poses by object index.
+    pub poses: Vec<Pose2>,
+    /// log p(z | x) at the last measurement.
+    pub log_likelihood: f64,
+}
+
+/// One graph hypothesis with its particles.
+#[derive(Clone, Debug)]
+pub struct GraphBelief {
+    /// The discrete structure.
+    pub structure: Structure,
+    /// Its class key.
+    pub class: String,
+    /// Its particles.
+    pub particles: Vec<Particle>,
+    /// log of its particles' mean likelihood: the graph's evidence.
+    pub log_evidence: f64,
+}

@@ -200,6 +200,13 @@ impl GeometryDb {
         Ok(GeometryDb { geometries })
     }
 
+    /// A database with no geometry, to fill with [`GeometryDb::insert`].
+    pub fn empty() -> GeometryDb {
+        GeometryDb {
+            geometries: BTreeMap::new(),
+        }
+    }
+
     /// The geometry called `name`.
     pub fn get(&self, name: &str) -> Option<&Geometry> {
         self.geometries.get(name)

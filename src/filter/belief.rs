@@ -1,0 +1,333 @@
+//! The belief and its loop: measure every particle, weigh the graphs, test convergence, then
+//! resample and diffuse — until converged; predict applies an action, observe takes a new image.
+
+use super::estimate::{estimate, Estimate};
+use super::hypotheses::{enumerate, flat, propose, Structure};
+use super::initialize::{initial_particles, ObservedPoints};
+use super::likelihood::{Likelihood, LikelihoodError};
+use super::model::{FilterConfig, Model};
+use super::predict::{predict_particle, predict_structure, Action};
+use super::resample::{allocate, effective_sample_size, normalized, systematic};
+use super::{diffuse, GraphBelief, Particle};
+use crate::sensor::DepthImage;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// What one iteration did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IterationStats {
+    /// 1 for the first iteration after initialization (0 is the initialization itself).
+    pub iteration: usize,
+    /// The MAP class.
+    pub map_class: String,
+    /// Its probability.
+    pub map_probability: f64,
+    /// The largest object position spread in the MAP graph (metres).
+    pub spread: f64,
+    /// Graph hypotheses alive.
+    pub graphs: usize,
+    /// Particles in all.
+    pub particles: usize,
+    /// The diffusion's σ this iteration (metres).
+    pub diffusion: f64,
+    /// Wall-clock seconds the iteration took.
+    pub seconds: f64,
+}
+
+/// The belief over scene graphs.
+pub struct Belief {
+    model: Model,
+    config: FilterConfig,
+    likelihood: Likelihood,
+    points: ObservedPoints,
+    graphs: Vec<GraphBelief>,
+    sampled: bool,
+    rng: ChaCha8Rng,
+    iteration: usize,
+    history: Vec<IterationStats>,
+}
+
+impl Belief {
+    /// A belief over every plausible graph (or, past the enumeration budget, a sampled set),
+    /// initialized and measured against `observation` (at the working resolution).
+    pub fn new(model: Model, config: FilterConfig, observation: DepthImage) -> Result<Belief, LikelihoodError> {
+        let likelihood = Likelihood::new(config.likelihood, observation, &model.renderer)?;
+        let points = ObservedPoints::new(likelihood.observation(), &model);
+        let mut belief = Belief {
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            model,
+            config,
+            likelihood,
+            points,
+            graphs: Vec::new(),
+            sampled: false,
+            iteration: 0,
+            history: Vec::new(),
+        };
+        let start = Instant::now();
+        let structures: Vec<Structure> = match enumerate(&belief.model.objects, &belief.model.robots, &database_of(&belief.model), belief.config.enumeration_budget) {
+            Some(classes) => classes.into_iter().map(|(s, _)| s).collect(),
+            None => {
+                belief.sampled = true;
+                belief.sample_structures()
+            }
+        };
+        for structure in structures {
+            belief.add_graph(structure, belief.config.particles_per_graph);
+        }
+        belief.measure();
+        belief.record(start, 0.0);
+        Ok(belief)
+    }
+
+    /// The fixed part of the world.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The graph hypotheses and their particles.
+    pub fn graphs(&self) -> &[GraphBelief] {
+        &self.graphs
+    }
+
+    /// Whether graphs are sampled (MCMC) rather than enumerated.
+    pub fn is_sampled(&self) -> bool {
+        self.sampled
+    }
+
+    /// Every iteration so far, the initialization first.
+    pub fn history(&self) -> &[IterationStats] {
+        &self.history
+    }
+
+    /// The likelihood (with its observation).
+    pub fn likelihood(&self) -> &Likelihood {
+        &self.likelihood
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> Estimate {
+        estimate(&self.graphs, &self.model, self.config.convergence.map_mass, self.config.convergence.pose_std)
+    }
+
+    /// Iterates until the estimate converges or `max_iterations` pass; `progress` sees each
+    /// iteration's statistics. Returns the final estimate.
+    pub fn run(&mut self, mut progress: impl FnMut(&IterationStats)) -> Estimate {
+        let mut done = 0;
+        while done < self.config.max_iterations && !self.estimate().converged {
+            let stats = self.iterate();
+            progress(&stats);
+            done += 1;
+        }
+        self.estimate()
+    }
+
+    /// One iteration: resample, diffuse, measure; graphs re-weighed; MCMC proposals when
+    /// graphs are sampled.
+    pub fn iterate(&mut self) -> IterationStats {
+        let start = Instant::now();
+        self.iteration += 1;
+        let sigma = diffuse::sigma(self.config.diffusion_start, self.config.diffusion_decay, self.config.diffusion_min, self.iteration - 1);
+        if self.sampled {
+            self.mcmc_step();
+        }
+        self.resample();
+        let (model, estimate_yaw) = (&self.model, self.config.estimate_yaw);
+        let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
+        let injection = self.config.injection * 0.5f64.powi(self.iteration as i32 - 1);
+        let injection = if injection < 0.02 { 0.0 } else { injection };
+        let (initialization, points) = (self.config.initialization, &self.points);
+        self.graphs.par_iter_mut().zip(seeds).for_each(|(graph, seed)| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for particle in &mut graph.particles {
+                diffuse::diffuse(particle, &graph.structure, model, sigma, estimate_yaw, &mut rng);
+            }
+            let fresh = (graph.particles.len() as f64 * injection).floor() as usize;
+            if fresh > 0 {
+                let new = initial_particles(&graph.structure, model, fresh, initialization, estimate_yaw, points, &mut rng);
+                // Replace the least likely (resampling sorts particles by likelihood).
+                let start = graph.particles.len() - fresh;
+                graph.particles.splice(start.., new);
+            }
+        });
+        self.measure();
+        self.record(start, sigma)
+    }
+
+    /// Applies a robot action to every hypothesis (`spread`: placement noise, metres). Graphs
+    /// that become the same class merge.
+    pub fn predict(&mut self, action: &Action, spread: f64) {
+        let mut merged: Vec<GraphBelief> = Vec::new();
+        for graph in std::mem::take(&mut self.graphs) {
+            let after = predict_structure(&graph.structure, action);
+            let class = after.class_key(&self.model.objects);
+            let mut particles = graph.particles;
+            for particle in &mut particles {
+                predict_particle(particle, &graph.structure, &after, action, &self.model, spread, &mut self.rng);
+            }
+            match merged.iter_mut().find(|g| g.class == class) {
+                Some(existing) => existing.particles.extend(particles),
+                None => merged.push(GraphBelief {
+                    structure: after,
+                    class,
+                    particles,
+                    log_evidence: graph.log_evidence,
+                }),
+            }
+        }
+        self.graphs = merged;
+    }
+
+    /// Takes a new observation (after an action): measures every particle against it and
+    /// restarts the diffusion's annealing from half its starting σ.
+    pub fn observe(&mut self, observation: DepthImage) -> Result<(), LikelihoodError> {
+        self.likelihood = Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
+        self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
+        self.iteration = 1;
+        let start = Instant::now();
+        self.measure();
+        self.record(start, 0.0);
+        Ok(())
+    }
+
+    fn add_graph(&mut self, structure: Structure, count: usize) {
+        let particles = initial_particles(&structure, &self.model, count, self.config.initialization, self.config.estimate_yaw, &self.points, &mut self.rng);
+        let class = structure.class_key(&self.model.objects);
+        self.graphs.push(GraphBelief {
+            structure,
+            class,
+            particles,
+            log_evidence: f64::NEG_INFINITY,
+        });
+    }
+
+    /// Renders and scores every particle (in parallel), then each graph's evidence.
+    fn measure(&mut self) {
+        let (model, likelihood) = (&self.model, &self.likelihood);
+        for graph in &mut self.graphs {
+            let structure = &graph.structure;
+            graph.particles.par_iter_mut().for_each_init(
+                || (model.renderer.workspace(), Vec::new(), Vec::new()),
+                |(workspace, world, placements), particle: &mut Particle| {
+                    model.world_poses(structure, &particle.poses, world);
+                    if model.collides(world) {
+                        particle.log_likelihood = f64::NEG_INFINITY;
+                        return;
+                    }
+                    model.placements(world, placements);
+                    model.renderer.render(placements, workspace);
+                    particle.log_likelihood = likelihood.score(workspace);
+                },
+            );
+            graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
+        }
+    }
+
+    /// Shares the particles out by posterior (with the floor), then resamples each graph
+    /// systematically when its effective sample size is below half or its share changed.
+    fn resample(&mut self) {
+        let masses = normalized(&self.graphs.iter().map(|g| g.log_evidence).collect::<Vec<_>>());
+        let per_graph = self.config.particles_per_graph;
+        let total = per_graph * self.graphs.len();
+        let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
+        let counts = allocate(&masses, total, floor);
+        let temperature = self.config.temperature.max(1e-9);
+        for (graph, count) in self.graphs.iter_mut().zip(counts) {
+            let weights = normalized(&graph.particles.iter().map(|p| p.log_likelihood / temperature).collect::<Vec<_>>());
+            let ess = effective_sample_size(&weights);
+            if count != graph.particles.len() || ess < graph.particles.len() as f64 / 2.0 {
+                let picked = systematic(&weights, count, &mut self.rng);
+                graph.particles = picked.into_iter().map(|i| graph.particles[i].clone()).collect();
+            }
+            graph.particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+        }
+    }
+
+    fn sample_structures(&mut self) -> Vec<Structure> {
+        let database = database_of(&self.model);
+        let start = flat(&self.model.objects, &self.model.robots);
+        let mut structures = vec![start.clone()];
+        let mut current = start;
+        for _ in 0..self.config.sampled_graphs * 20 {
+            if structures.len() >= self.config.sampled_graphs {
+                break;
+            }
+            let Some(next) = propose(&current, &self.model.objects, &database, &mut self.rng) else { break };
+            let key = next.class_key(&self.model.objects);
+            if !structures.iter().any(|s| s.class_key(&self.model.objects) == key) {
+                structures.push(next.clone());
+            }
+            current = next;
+        }
+        structures
+    }
+
+    /// Population MCMC over graphs: the weakest graphs retire and proposals — one move from a
+    /// graph drawn by posterior mass — take their place, to compete by their evidence.
+    fn mcmc_step(&mut self) {
+        let database = database_of(&self.model);
+        let masses = normalized(&self.graphs.iter().map(|g| g.log_evidence).collect::<Vec<_>>());
+        let mut order: Vec<usize> = (0..self.graphs.len()).collect();
+        order.sort_by(|a, b| masses[*a].total_cmp(&masses[*b]));
+        let retire: Vec<usize> = order.iter().copied().take_while(|i| masses[*i] < 1e-3).take(4).collect();
+        let mut proposals = Vec::new();
+        for _ in 0..retire.len() {
+            let from = systematic(&masses, 1, &mut self.rng)[0];
+            if let Some(next) = propose(&self.graphs[from].structure, &self.model.objects, &database, &mut self.rng) {
+                let key = next.class_key(&self.model.objects);
+                if !self.graphs.iter().any(|g| g.class == key) && !proposals.iter().any(|s: &Structure| s.class_key(&self.model.objects) == key) {
+                    proposals.push(next);
+                }
+            }
+        }
+        let mut retire = retire;
+        retire.truncate(proposals.len());
+        retire.sort_unstable_by(|a, b| b.cmp(a));
+        for index in retire {
+            self.graphs.swap_remove(index);
+        }
+        for structure in proposals {
+            self.add_graph(structure, self.config.particles_per_graph);
+        }
+        // Proposals enter unmeasured; measure them now so resampling can weigh them.
+        self.measure();
+    }
+
+    fn record(&mut self, start: Instant, diffusion: f64) -> IterationStats {
+        let estimate = self.estimate();
+        let stats = IterationStats {
+            iteration: self.iteration,
+            map_class: estimate.map_class().to_string(),
+            map_probability: estimate.map_probability(),
+            spread: estimate.spread,
+            graphs: self.graphs.len(),
+            particles: self.graphs.iter().map(|g| g.particles.len()).sum(),
+            diffusion,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        self.history.push(stats.clone());
+        stats
+    }
+}
+
+/// A geometry database holding the model's geometries (for hypothesis plausibility).
+fn database_of(model: &Model) -> crate::geometry::GeometryDb {
+    let mut database = crate::geometry::GeometryDb::empty();
+    for geometry in &model.geometries {
+        database.insert(geometry.clone());
+    }
+    database
+}
+
+/// log(mean(exp(x))) without overflow; −∞ for no finite value.
+fn log_mean_exp(values: impl Iterator<Item = f64>) -> f64 {
+    let values: Vec<f64> = values.collect();
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if max == f64::NEG_INFINITY {
+        return f64::NEG_INFINITY;
+    }
+    max + (values.iter().map(|v| (v - max).exp()).sum::<f64>() / values.len() as f64).ln()
+}

@@ -1,0 +1,335 @@
+//! Discrete hypotheses: which scene graphs the known objects can form.
+//!
+//! A [`Structure`] gives every known object a [`Parent`]: the table, another object (`on` its
+//! top or `in` it), a robot's hand, or none when an optional object is absent — existence is part
+//! of the state, as the paper's `(X object)` axiom says. [`enumerate`] lists every structure that
+//! geometry allows (a parent needs a top or an inner floor, a container's floor and a small top
+//! take only what fits), merging structures that differ only by swapping objects of identical
+//! geometry into one class. Past a budget it gives up, and [`propose`] draws structures by MCMC
+//! moves instead (move a subtree, swap two objects, add or remove an optional object).
+
+use crate::geometry::{Geometry, GeometryDb};
+use rand::{Rng, RngExt};
+use std::collections::BTreeMap;
+
+/// An object the filter knows of: its name, geometry, and whether it may be absent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KnownObject {
+    /// The PDDL name.
+    pub name: String,
+    /// Its entry in the geometry database.
+    pub geometry: String,
+    /// Whether it may be absent from the scene.
+    pub optional: bool,
+    /// The robot whose hand holds it, when proprioception says so.
+    pub held_by: Option<String>,
+}
+
+/// Where an object is in a structure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Parent {
+    /// Not in the scene (an optional object).
+    Absent,
+    /// On the table.
+    Table,
+    /// On the top of object `i`.
+    On(usize),
+    /// Inside container `i`.
+    In(usize),
+    /// In the hand of robot `i` (known from proprioception, never guessed).
+    Held(usize),
+}
+
+/// One discrete scene graph over the known objects.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Structure {
+    /// Each object's parent, by object index.
+    pub parents: Vec<Parent>,
+}
+
+impl Structure {
+    /// The present objects, parents before children (objects on the table first).
+    pub fn order(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.parents.len())
+            .filter(|i| matches!(self.parents[*i], Parent::Table | Parent::Held(_)))
+            .collect();
+        let mut next = 0;
+        while next < order.len() {
+            let parent = order[next];
+            order.extend((0..self.parents.len()).filter(|i| {
+                matches!(self.parents[*i], Parent::On(p) | Parent::In(p) if p == parent)
+            }));
+            next += 1;
+        }
+        order
+    }
+
+    /// Whether every present object reaches the table or a hand (no cycle).
+    pub fn is_tree(&self) -> bool {
+        let present = self.parents.iter().filter(|p| **p != Parent::Absent).count();
+        self.order().len() == present
+    }
+
+    /// The objects resting on or in object `i`.
+    pub fn children(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.parents.len()).filter(move |c| matches!(self.parents[*c], Parent::On(p) | Parent::In(p) if p == i))
+    }
+
+    /// The class key: the structure with objects of identical geometry made interchangeable.
+    /// Two structures with the same key describe the same scene up to relabelling.
+    pub fn class_key(&self, objects: &[KnownObject]) -> String {
+        fn node(structure: &Structure, objects: &[KnownObject], i: usize) -> String {
+            let mut children: Vec<String> = structure
+                .children(i)
+                .map(|c| {
+                    let relation = if matches!(structure.parents[c], Parent::In(_)) { "in" } else { "on" };
+                    format!("{relation} {}", node(structure, objects, c))
+                })
+                .collect();
+            children.sort();
+            format!("{}[{}]", objects[i].geometry, children.join(", "))
+        }
+        let mut roots: Vec<String> = Vec::new();
+        let mut absent: Vec<&str> = Vec::new();
+        for (i, parent) in self.parents.iter().enumerate() {
+            match parent {
+                Parent::Table => roots.push(format!("table: {}", node(self, objects, i))),
+                Parent::Held(r) => roots.push(format!("hand {r}: {}", node(self, objects, i))),
+                Parent::Absent => absent.push(&objects[i].geometry),
+                _ => {}
+            }
+        }
+        roots.sort();
+        absent.sort();
+        format!("{} | absent: {}", roots.join("; "), absent.join(", "))
+    }
+
+    /// Whether geometry allows it: parents have the surface the relation needs, what is in a
+    /// container fits its floor, and several children of one parent fit its surface by area.
+    pub fn is_plausible(&self, objects: &[KnownObject], database: &GeometryDb) -> bool {
+        let geometry = |i: usize| database.get(&objects[i].geometry);
+        for (i, parent) in self.parents.iter().enumerate() {
+            let Some(child) = geometry(i) else { return false };
+            match *parent {
+                Parent::On(p) => {
+                    if p == i || geometry(p).is_none_or(|g| g.top.is_none()) {
+                        return false;
+                    }
+                }
+                Parent::In(p) => {
+                    let Some(container) = geometry(p).filter(|g| g.is_container()) else { return false };
+                    if p == i || !fits_inside(child, container) {
+                        return false;
+                    }
+                }
+                _ => {}
+            }
+        }
+        for p in 0..self.parents.len() {
+            let Some(parent) = geometry(p) else { return false };
+            let children: Vec<usize> = self.children(p).collect();
+            if children.len() > 1 {
+                let Some(surface) = parent.top.or(parent.cavity) else { return false };
+                let used: f64 = children.iter().filter_map(|c| geometry(*c)).map(|g| g.footprint.area()).sum();
+                if used > surface.area.area() {
+                    return false;
+                }
+            }
+        }
+        self.is_tree()
+    }
+}
+
+/// Whether a child's footprint fits a container's floor, axis-aligned or turned a quarter.
+fn fits_inside(child: &Geometry, container: &Geometry) -> bool {
+    let Some(floor) = container.cavity else { return false };
+    let (c, f) = (child.footprint.half, floor.area.half);
+    (c.x <= f.x && c.y <= f.y) || (c.y <= f.x && c.x <= f.y)
+}
+
+/// The plausible structures, one per class (the first found represents it), with the number
+/// of labelled structures in each; `None` when there are more than `budget` labelled ones.
+pub fn enumerate(
+    objects: &[KnownObject],
+    robots: &[String],
+    database: &GeometryDb,
+    budget: usize,
+) -> Option<Vec<(Structure, usize)>> {
+    let n = objects.len();
+    let mut options: Vec<Vec<Parent>> = Vec::with_capacity(n);
+    for (i, object) in objects.iter().enumerate() {
+        if let Some(robot) = &object.held_by {
+            let index = robots.iter().position(|r| r == robot)?;
+            options.push(vec![Parent::Held(index)]);
+            continue;
+        }
+        let mut here = vec![Parent::Table];
+        for (j, other) in objects.iter().enumerate() {
+            if i == j || other.held_by.is_some() {
+                continue;
+            }
+            let Some(geometry) = database.get(&other.geometry) else { continue };
+            if geometry.top.is_some() {
+                here.push(Parent::On(j));
+            }
+            if geometry.is_container() {
+                here.push(Parent::In(j));
+            }
+        }
+        if object.optional {
+            here.push(Parent::Absent);
+        }
+        options.push(here);
+    }
+    let mut classes: BTreeMap<String, (Structure, usize)> = BTreeMap::new();
+    let mut labelled = 0usize;
+    let mut choice = vec![0usize; n];
+    loop {
+        let structure = Structure {
+            parents: (0..n).map(|i| options[i][choice[i]]).collect(),
+        };
+        if structure.is_plausible(objects, database) {
+            labelled += 1;
+            if labelled > budget {
+                return None;
+            }
+            let key = structure.class_key(objects);
+            classes.entry(key).or_insert((structure, 0)).1 += 1;
+        }
+        // Next assignment, as an odometer.
+        let mut digit = 0;
+        loop {
+            if digit == n {
+                return Some(classes.into_values().collect());
+            }
+            choice[digit] += 1;
+            if choice[digit] < options[digit].len() {
+                break;
+            }
+            choice[digit] = 0;
+            digit += 1;
+        }
+    }
+}
+
+/// A structure on the table alone: every free object on the table, optional ones included.
+pub fn flat(objects: &[KnownObject], robots: &[String]) -> Structure {
+    Structure {
+        parents: objects
+            .iter()
+            .map(|o| match &o.held_by {
+                Some(robot) => Parent::Held(robots.iter().position(|r| r == robot).unwrap_or(0)),
+                None => Parent::Table,
+            })
+            .collect(),
+    }
+}
+
+/// One MCMC move from `structure`: move an object (with what rests on it) to another parent,
+/// swap two objects of different geometry, or add or remove an optional object. Retries until
+/// the result is plausible; `None` when 100 tries found nothing.
+pub fn propose(
+    structure: &Structure,
+    objects: &[KnownObject],
+    database: &GeometryDb,
+    rng: &mut impl Rng,
+) -> Option<Structure> {
+    let n = objects.len();
+    let free: Vec<usize> = (0..n).filter(|i| objects[*i].held_by.is_none()).collect();
+    if free.is_empty() {
+        return None;
+    }
+    for _ in 0..100 {
+        let mut next = structure.clone();
+        match rng.random_range(0..3) {
+            0 => {
+                let i = free[rng.random_range(0..free.len())];
+                if next.parents[i] == Parent::Absent {
+                    continue;
+                }
+                let j = free[rng.random_range(0..free.len())];
+                next.parents[i] = if j == i {
+                    Parent::Table
+                } else {
+                    let container = database.get(&objects[j].geometry).is_some_and(|g| g.is_container());
+                    if container { Parent::In(j) } else { Parent::On(j) }
+                };
+            }
+            1 => {
+                let (a, b) = (free[rng.random_range(0..free.len())], free[rng.random_range(0..free.len())]);
+                if objects[a].geometry == objects[b].geometry {
+                    continue;
+                }
+                // Swap the two objects' places in the tree.
+                let swap = |p: Parent| match p {
+                    Parent::On(x) if x == a => Parent::On(b),
+                    Parent::On(x) if x == b => Parent::On(a),
+                    Parent::In(x) if x == a => Parent::In(b),
+                    Parent::In(x) if x == b => Parent::In(a),
+                    other => other,
+                };
+                next.parents.swap(a, b);
+                for parent in &mut next.parents {
+                    *parent = swap(*parent);
+                }
+            }
+            _ => {
+                let optional: Vec<usize> = free.iter().copied().filter(|i| objects[*i].optional).collect();
+                if optional.is_empty() {
+                    continue;
+                }
+                let i = optional[rng.random_range(0..optional.len())];
+                if next.parents[i] == Parent::Absent {
+                    next.parents[i] = Parent::Table;
+                } else {
+                    // What rested on it falls to the table.
+                    for c in next.children(i).collect::<Vec<_>>() {
+                        next.parents[c] = Parent::Table;
+                    }
+                    next.parents[i] = Parent::Absent;
+                }
+            }
+        }
+        if next != *structure && next.is_plausible(objects, database) {
+            return Some(next);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn known(name: &str, geometry: &str, optional: bool) -> KnownObject {
+        KnownObject { name: name.into(), geometry: geometry.into(), optional, held_by: None }
+    }
+
+    #[test]
+    fn three_objects_make_the_labelled_forests_merged_by_identical_blocks() {
+        let database = GeometryDb::bundled();
+        let objects = [known("block1", "block-6cm", false), known("block2", "block-6cm", false), known("colgate", "colgate-box", false)];
+        let classes = enumerate(&objects, &["pr2".into()], &database, 10_000).expect("within budget");
+        // Rooted forests on 3 labelled nodes: 16. A block's 36 cm² top cannot take the other
+        // block and the colgate at once (2 forests); the colgate's 85.5 cm² takes both blocks.
+        let labelled: usize = classes.iter().map(|(_, count)| count).sum();
+        assert_eq!(labelled, 14);
+        // Swapping the blocks merges pairs: all on the table; one on another (block on block,
+        // colgate on block, block on colgate); three-high with the colgate at the bottom, middle
+        // or top; both blocks on the colgate: 8 classes.
+        assert_eq!(classes.len(), 8);
+        assert!(enumerate(&objects, &["pr2".into()], &database, 5).is_none());
+    }
+
+    #[test]
+    fn optional_objects_may_be_absent_and_containers_take_what_fits() {
+        let database = GeometryDb::bundled();
+        let objects = [known("block1", "block-6cm", false), known("bowl", "bowl-16cm", true)];
+        let classes = enumerate(&objects, &["pr2".into()], &database, 100).expect("within budget");
+        let keys: Vec<String> = classes.iter().map(|(s, _)| s.class_key(&objects)).collect();
+        assert!(keys.iter().any(|k| k.contains("bowl-16cm[in block-6cm[]]")), "{keys:?}");
+        assert!(keys.iter().any(|k| k.ends_with("absent: bowl-16cm")), "{keys:?}");
+        // Nothing rests on a bowl's rim, and a bowl does not fit in a block.
+        assert!(!keys.iter().any(|k| k.contains("bowl-16cm[on")), "{keys:?}");
+    }
+}

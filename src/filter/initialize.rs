@@ -1,0 +1,165 @@
+//! Initialization: the first particles of a graph hypothesis, uniform (the paper's) or drawn
+//! from the observed points above the table.
+
+use super::hypotheses::{Parent, Structure};
+use super::model::{rotated_half, Initialization, Model};
+use super::Particle;
+use crate::scene::Pose2;
+use crate::sensor::DepthImage;
+use nalgebra::{Isometry3, Point3};
+use rand::{Rng, RngExt};
+
+/// Readings above the table plane, in the world frame: what the data-driven start samples.
+#[derive(Clone, Debug, Default)]
+pub struct ObservedPoints {
+    points: Vec<Point3<f64>>,
+}
+
+impl ObservedPoints {
+    /// The observation's points more than 5 mm above the table top and over it.
+    pub fn new(observation: &DepthImage, model: &Model) -> ObservedPoints {
+        let camera = model.renderer.camera();
+        let points = observation
+            .back_project(camera)
+            .into_iter()
+            .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
+            .collect();
+        ObservedPoints { points }
+    }
+
+    /// How many there are.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// A random point within `tolerance` of height `z`.
+    fn near_height(&self, z: f64, tolerance: f64, rng: &mut impl Rng) -> Option<Point3<f64>> {
+        // Rejection first (cheap when many points match), then a scan.
+        for _ in 0..32 {
+            let p = self.points[rng.random_range(0..self.points.len())];
+            if (p.z - z).abs() < tolerance {
+                return Some(p);
+            }
+        }
+        let matching: Vec<&Point3<f64>> = self.points.iter().filter(|p| (p.z - z).abs() < tolerance).collect();
+        (!matching.is_empty()).then(|| *matching[rng.random_range(0..matching.len())])
+    }
+}
+
+/// `count` particles for `structure`. Each object is placed in parent-first order; samples that
+/// interpenetrate are drawn again (up to 20 times, then kept: measurement will judge them).
+pub fn initial_particles(
+    structure: &Structure,
+    model: &Model,
+    count: usize,
+    initialization: Initialization,
+    estimate_yaw: bool,
+    points: &ObservedPoints,
+    rng: &mut impl Rng,
+) -> Vec<Particle> {
+    let n = model.objects.len();
+    let order = structure.order();
+    let mut world = Vec::with_capacity(n);
+    (0..count)
+        .map(|_| {
+            let mut poses = vec![Pose2::default(); n];
+            for _attempt in 0..20 {
+                for &i in &order {
+                    poses[i] = sample_pose(structure, model, i, &poses, initialization, estimate_yaw, points, rng);
+                }
+                model.world_poses(structure, &poses, &mut world);
+                if !model.collides(&world) {
+                    break;
+                }
+            }
+            Particle {
+                poses,
+                log_likelihood: f64::NEG_INFINITY,
+            }
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sample_pose<R: Rng>(
+    structure: &Structure,
+    model: &Model,
+    i: usize,
+    poses: &[Pose2],
+    initialization: Initialization,
+    estimate_yaw: bool,
+    points: &ObservedPoints,
+    rng: &mut R,
+) -> Pose2 {
+    let parent = structure.parents[i];
+    let Some(surface) = model.support(parent) else {
+        return Pose2::default();
+    };
+    let yaw = if estimate_yaw {
+        rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2)
+    } else {
+        0.0
+    };
+    let mut pose = Pose2::new(0.0, 0.0, yaw);
+    // The parent's world pose, for the data-driven start's conversion into its frame.
+    let mut world = Vec::new();
+    model.world_poses(structure, poses, &mut world);
+    let base = match parent {
+        Parent::Table => Some(Isometry3::identity()),
+        Parent::On(p) | Parent::In(p) => world[p],
+        _ => None,
+    };
+    let origin = if parent == Parent::Table { surface.area.centre } else { nalgebra::Point2::origin() };
+    let half = match parent {
+        Parent::Table | Parent::In(_) => (surface.area.half - rotated_half(&model.geometries[i].footprint, yaw)).map(|h| h.max(0.0)),
+        _ => surface.area.half,
+    };
+    let uniform = |rng: &mut R, pose: &mut Pose2| {
+        pose.x = origin.x + rng.random_range(-half.x..=half.x);
+        pose.y = origin.y + rng.random_range(-half.y..=half.y);
+    };
+    match (initialization, base) {
+        (Initialization::DataDriven, Some(base)) if !points.is_empty() => {
+            let support_origin = if parent == Parent::Table { nalgebra::Point2::origin() } else { surface.area.centre };
+            let frame = base * Pose2::default().on_support(support_origin, surface.z);
+            let top = frame.translation.vector.z + model.geometries[i].size.z;
+            match points.near_height(top, 0.012, rng) {
+                Some(point) => {
+                    // The reading is somewhere on the object's top: its centre is within half a
+                    // footprint of it.
+                    let half = rotated_half(&model.geometries[i].footprint, yaw) * 0.8;
+                    let centre = Point3::new(
+                        point.x + rng.random_range(-half.x..=half.x),
+                        point.y + rng.random_range(-half.y..=half.y),
+                        frame.translation.vector.z,
+                    );
+                    let local = frame.inverse_transform_point(&centre);
+                    pose.x = local.x;
+                    pose.y = local.y;
+                }
+                None => uniform(rng, &mut pose),
+            }
+        }
+        _ => uniform(rng, &mut pose),
+    }
+    if parent == Parent::Table {
+        // Keep objects on the part of the table the camera sees.
+        let camera = model.renderer.camera();
+        for _ in 0..20 {
+            let seen = camera.project(&Point3::new(pose.x, pose.y, 0.0)).is_some_and(|(u, v, _)| {
+                u >= 0.0 && v >= 0.0 && u < camera.intrinsics.width as f64 && v < camera.intrinsics.height as f64
+            });
+            if seen {
+                break;
+            }
+            uniform(rng, &mut pose);
+        }
+    }
+    model.clamp(i, parent, &mut pose);
+    pose
+}

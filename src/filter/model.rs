@@ -1,0 +1,287 @@
+//! What the filter holds fixed: the known objects and their geometry, the renderer for the
+//! working resolution, and the configuration.
+
+use super::hypotheses::{KnownObject, Parent, Structure};
+use super::likelihood::LikelihoodModel;
+use crate::geometry::{collision, Geometry, GeometryDb, Rect2, SupportSurface};
+use crate::render::{MeshId, Placed, Renderer};
+use crate::scene::{Pose2, ValidityOptions};
+use nalgebra::{Isometry3, Point2, Point3, Vector2};
+
+/// How particles start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initialization {
+    /// Uniform over the visible table and each parent's support surface (the paper's).
+    Uniform,
+    /// From the observed points above the table plane: each object starts under a reading at
+    /// the height its top would have.
+    DataDriven,
+}
+
+/// When the estimate counts as converged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convergence {
+    /// The MAP graph class's posterior mass at least this.
+    pub map_mass: f64,
+    /// Every object's position spread (standard deviation, metres) at most this.
+    pub pose_std: f64,
+}
+
+/// The filter's settings; [`Default`] is the paper's (100 particles per graph, constant
+/// orientation) with a data-driven start.
+#[derive(Clone, Debug)]
+pub struct FilterConfig {
+    /// Particles per graph hypothesis; the total is this times the number of graphs.
+    pub particles_per_graph: usize,
+    /// The share of a graph's particles it keeps however unlikely it gets, so alternatives
+    /// survive.
+    pub floor_fraction: f64,
+    /// Iterations at most.
+    pub max_iterations: usize,
+    /// How particles start.
+    pub initialization: Initialization,
+    /// Diffusion's standard deviation at the first iteration, metres.
+    pub diffusion_start: f64,
+    /// Diffusion never falls below this, metres.
+    pub diffusion_min: f64,
+    /// Diffusion shrinks by this factor each iteration.
+    pub diffusion_decay: f64,
+    /// The share of each graph's particles drawn afresh from the initialization at the first
+    /// iteration, halving each iteration (none below 2%): it lets a
+    /// graph's cloud escape a wrong local optimum, as sensor resetting does in localization.
+    pub injection: f64,
+    /// Resampling weights within a graph are likelihoods raised to 1 / temperature: a depth
+    /// image's many pixels make one measurement's weights nearly degenerate, and tempering keeps
+    /// the cloud's diversity while it converges. The graph posterior is not tempered.
+    pub temperature: f64,
+    /// Whether yaw is estimated (else objects keep yaw 0, as in the paper).
+    pub estimate_yaw: bool,
+    /// Past this many labelled graphs, graphs are sampled by MCMC instead of enumerated.
+    pub enumeration_budget: usize,
+    /// How many graph hypotheses MCMC keeps alive.
+    pub sampled_graphs: usize,
+    /// When to stop.
+    pub convergence: Convergence,
+    /// The measurement model.
+    pub likelihood: LikelihoodModel,
+    /// Working resolution: the camera's divided by this.
+    pub downsample: u32,
+    /// What a valid sample is.
+    pub validity: ValidityOptions,
+    /// The random seed.
+    pub seed: u64,
+}
+
+impl Default for FilterConfig {
+    fn default() -> FilterConfig {
+        FilterConfig {
+            particles_per_graph: 100,
+            floor_fraction: 0.1,
+            max_iterations: 30,
+            initialization: Initialization::DataDriven,
+            diffusion_start: 0.01,
+            diffusion_min: 0.0015,
+            diffusion_decay: 0.7,
+            injection: 0.25,
+            temperature: 10.0,
+            estimate_yaw: false,
+            enumeration_budget: 20_000,
+            sampled_graphs: 32,
+            convergence: Convergence {
+                map_mass: 0.9,
+                pose_std: 0.005,
+            },
+            likelihood: LikelihoodModel::robust(),
+            downsample: 4,
+            validity: ValidityOptions::default(),
+            seed: 0,
+        }
+    }
+}
+
+/// The known world: objects, their geometry and meshes, the table, the renderer.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The known objects, in index order.
+    pub objects: Vec<KnownObject>,
+    /// The robots (hands).
+    pub robots: Vec<String>,
+    /// Each object's geometry.
+    pub geometries: Vec<Geometry>,
+    /// Each object's mesh in the renderer.
+    pub meshes: Vec<MeshId>,
+    /// The table's geometry name.
+    pub table_geometry: String,
+    /// The table top (world frame, z = 0).
+    pub table: Rect2,
+    /// The working-resolution renderer.
+    pub renderer: Renderer,
+    /// The validity tolerances.
+    pub validity: ValidityOptions,
+}
+
+/// Why the filter could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// An object's geometry is not in the database.
+    #[error("`{object}` has geometry `{geometry}`, which is not in the geometry database")]
+    UnknownGeometry {
+        /// The object.
+        object: String,
+        /// The geometry.
+        geometry: String,
+    },
+    /// The table's geometry is not in the database.
+    #[error("the table geometry `{0}` is not in the geometry database")]
+    UnknownTable(String),
+    /// A held object's robot is not known.
+    #[error("`{object}` is held by `{robot}`, which is not one of the robots")]
+    UnknownRobot {
+        /// The object.
+        object: String,
+        /// The robot.
+        robot: String,
+    },
+    /// No objects.
+    #[error("no objects to estimate: name the objects on the table")]
+    NoObjects,
+    /// Two objects share a name.
+    #[error("`{0}` is named twice")]
+    DuplicateObject(String),
+}
+
+impl Model {
+    /// The model of `objects` on table geometry `table` for a renderer at working resolution.
+    pub fn new(
+        objects: Vec<KnownObject>,
+        robots: Vec<String>,
+        database: &GeometryDb,
+        table: &str,
+        renderer: Renderer,
+        validity: ValidityOptions,
+    ) -> Result<Model, ModelError> {
+        if objects.is_empty() {
+            return Err(ModelError::NoObjects);
+        }
+        let table_geometry = database.get(table).ok_or_else(|| ModelError::UnknownTable(table.to_string()))?;
+        let mut geometries = Vec::new();
+        let mut meshes = Vec::new();
+        for (index, object) in objects.iter().enumerate() {
+            if objects[..index].iter().any(|o| o.name == object.name) {
+                return Err(ModelError::DuplicateObject(object.name.clone()));
+            }
+            let unknown = || ModelError::UnknownGeometry {
+                object: object.name.clone(),
+                geometry: object.geometry.clone(),
+            };
+            let geometry = database.get(&object.geometry).ok_or_else(unknown)?;
+            geometries.push(geometry.clone());
+            meshes.push(renderer.mesh_id(&object.geometry).ok_or_else(unknown)?);
+            if let Some(robot) = &object.held_by {
+                if !robots.contains(robot) {
+                    return Err(ModelError::UnknownRobot {
+                        object: object.name.clone(),
+                        robot: robot.clone(),
+                    });
+                }
+            }
+        }
+        Ok(Model {
+            objects,
+            robots,
+            geometries,
+            meshes,
+            table_geometry: table.to_string(),
+            table: Rect2::new(Point2::origin(), table_geometry.size.xy() / 2.0),
+            renderer,
+            validity,
+        })
+    }
+
+    /// The surface object `i`'s children rest on for a parent link, in the parent's frame.
+    pub fn support(&self, parent: Parent) -> Option<SupportSurface> {
+        match parent {
+            Parent::Table => Some(SupportSurface { area: self.table, z: 0.0 }),
+            Parent::On(p) => self.geometries[p].top,
+            Parent::In(p) => self.geometries[p].cavity,
+            _ => None,
+        }
+    }
+
+    /// The world pose of every object of a structure under `poses` (`None` for absent and
+    /// held objects): the chain of support frames, as [`crate::scene::SceneGraph::world_pose`]
+    /// computes it.
+    pub fn world_poses(&self, structure: &Structure, poses: &[Pose2], out: &mut Vec<Option<Isometry3<f64>>>) {
+        out.clear();
+        out.resize(self.objects.len(), None);
+        for i in structure.order() {
+            let parent = structure.parents[i];
+            let base = match parent {
+                Parent::Table => Isometry3::identity(),
+                Parent::On(p) | Parent::In(p) => match out[p] {
+                    Some(pose) => pose,
+                    None => continue,
+                },
+                _ => continue,
+            };
+            let Some(surface) = self.support(parent) else { continue };
+            let origin = if parent == Parent::Table { Point2::origin() } else { surface.area.centre };
+            out[i] = Some(base * poses[i].on_support(origin, surface.z));
+        }
+    }
+
+    /// The placements the renderer draws for world poses.
+    pub fn placements(&self, world: &[Option<Isometry3<f64>>], out: &mut Vec<Placed>) {
+        out.clear();
+        out.extend(world.iter().enumerate().filter_map(|(i, pose)| {
+            pose.map(|pose| Placed {
+                mesh: self.meshes[i],
+                pose: pose.cast::<f32>(),
+            })
+        }));
+    }
+
+    /// Whether two placed objects interpenetrate beyond the tolerance.
+    pub fn collides(&self, world: &[Option<Isometry3<f64>>]) -> bool {
+        for a in 0..world.len() {
+            let Some(pose_a) = world[a] else { continue };
+            for b in a + 1..world.len() {
+                let Some(pose_b) = world[b] else { continue };
+                let reach = (self.geometries[a].size.norm() + self.geometries[b].size.norm()) / 2.0;
+                if (pose_a.translation.vector - pose_b.translation.vector).norm() > reach {
+                    continue;
+                }
+                if collision::penetration(&pose_a, &self.geometries[a], &pose_b, &self.geometries[b]) > self.validity.penetration_tolerance {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Keeps a pose on its support: the centre over the parent's surface (objects on the
+    /// table: the footprint on the table; in a container: the footprint inside its walls).
+    pub fn clamp(&self, i: usize, parent: Parent, pose: &mut Pose2) {
+        let Some(surface) = self.support(parent) else { return };
+        let margin = match parent {
+            Parent::On(_) => Vector2::zeros(),
+            _ => rotated_half(&self.geometries[i].footprint, pose.yaw),
+        };
+        let half = (surface.area.half - margin).map(|h| h.max(0.0));
+        let centre = if parent == Parent::Table { surface.area.centre } else { Point2::origin() };
+        pose.x = pose.x.clamp(centre.x - half.x, centre.x + half.x);
+        pose.y = pose.y.clamp(centre.y - half.y, centre.y + half.y);
+    }
+
+    /// The world point at the centre of object `i`'s top for a world pose.
+    pub fn top_centre(&self, i: usize, world: &Isometry3<f64>) -> Point3<f64> {
+        world * Point3::new(0.0, 0.0, self.geometries[i].size.z)
+    }
+}
+
+/// Half the extents of a footprint turned by `yaw`, axis-aligned.
+pub fn rotated_half(footprint: &Rect2, yaw: f64) -> Vector2<f64> {
+    let (s, c) = yaw.sin_cos();
+    let h = footprint.half;
+    Vector2::new(h.x * c.abs() + h.y * s.abs(), h.x * s.abs() + h.y * c.abs())
+}
