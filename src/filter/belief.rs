@@ -3,7 +3,7 @@
 
 use super::estimate::{estimate, Estimate};
 use super::hypotheses::{enumerate, flat, propose, Structure};
-use super::initialize::{initial_particles, ObservedPoints};
+use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
 use super::model::{FilterConfig, Model};
 use super::predict::{predict_particle, predict_structure, Action};
@@ -15,6 +15,9 @@ use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
+
+/// Iterations during which every graph keeps `particles_per_graph` particles.
+const BURN_IN: usize = 3;
 
 /// What one iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -137,7 +140,7 @@ impl Belief {
         self.resample();
         let (model, estimate_yaw) = (&self.model, self.config.estimate_yaw);
         let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
-        let injection = self.config.injection * 0.5f64.powi(self.iteration as i32 - 1);
+        let injection = self.config.injection * self.config.injection_decay.powi(self.iteration as i32 - 1);
         let injection = if injection < 0.02 { 0.0 } else { injection };
         let (initialization, points) = (self.config.initialization, &self.points);
         self.graphs.par_iter_mut().zip(seeds).for_each(|(graph, seed)| {
@@ -147,10 +150,24 @@ impl Belief {
             }
             let fresh = (graph.particles.len() as f64 * injection).floor() as usize;
             if fresh > 0 {
-                let new = initial_particles(&graph.structure, model, fresh, initialization, estimate_yaw, points, &mut rng);
-                // Replace the least likely (resampling sorts particles by likelihood).
-                let start = graph.particles.len() - fresh;
-                graph.particles.splice(start.., new);
+                // The least likely particles go (resampling sorts them by likelihood): half are
+                // drawn afresh, half are copies of the best with one object drawn afresh, so a
+                // cloud stuck with one object wrong can fix it without losing the others.
+                let whole = fresh / 2;
+                let new = initial_particles(&graph.structure, model, whole, initialization, estimate_yaw, points, &mut rng);
+                let len = graph.particles.len();
+                graph.particles.splice(len - whole.., new);
+                let present = graph.structure.order();
+                let free: Vec<usize> = present.into_iter().filter(|i| model.support(graph.structure.parents[*i]).is_some()).collect();
+                if !free.is_empty() {
+                    let best = graph.particles.len() - fresh;
+                    for k in 0..fresh - whole {
+                        let mut copy = graph.particles[k % best.max(1)].clone();
+                        let object = free[rng.random_range(0..free.len())];
+                        redraw_object(&mut copy, &graph.structure, model, object, initialization, estimate_yaw, points, &mut rng);
+                        graph.particles[best + k] = copy;
+                    }
+                }
             }
         });
         self.measure();
@@ -233,7 +250,13 @@ impl Belief {
         let per_graph = self.config.particles_per_graph;
         let total = per_graph * self.graphs.len();
         let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
-        let counts = allocate(&masses, total, floor);
+        // Burn-in: every graph keeps its full share until its cloud has had a few iterations
+        // to find its own optimum; only then does the posterior move particles between graphs.
+        let counts = if self.iteration <= BURN_IN {
+            vec![per_graph; self.graphs.len()]
+        } else {
+            allocate(&masses, total, floor)
+        };
         let temperature = self.config.temperature.max(1e-9);
         for (graph, count) in self.graphs.iter_mut().zip(counts) {
             let weights = normalized(&graph.particles.iter().map(|p| p.log_likelihood / temperature).collect::<Vec<_>>());

@@ -85,6 +85,47 @@ pub fn initial_particles(
         .collect()
 }
 
+/// The heights above object `i`'s base of its own top and of the top of everything resting on
+/// or in it (stacked straight up), own top first.
+fn tops_above_base(structure: &Structure, model: &Model, i: usize) -> Vec<f64> {
+    let mut tops = vec![model.geometries[i].size.z];
+    let mut stack = vec![(i, 0.0)];
+    while let Some((node, base)) = stack.pop() {
+        for child in structure.children(node) {
+            let Some(surface) = model.support(structure.parents[child]) else { continue };
+            let child_base = base + surface.z;
+            tops.push(child_base + model.geometries[child].size.z);
+            stack.push((child, child_base));
+        }
+    }
+    tops
+}
+
+/// A partial reset: object `i` of a particle drawn afresh (what rests on it moves along),
+/// the others kept; left as it was when 10 draws all interpenetrate.
+#[allow(clippy::too_many_arguments)]
+pub fn redraw_object(
+    particle: &mut Particle,
+    structure: &Structure,
+    model: &Model,
+    i: usize,
+    initialization: Initialization,
+    estimate_yaw: bool,
+    points: &ObservedPoints,
+    rng: &mut impl Rng,
+) {
+    let before = particle.poses[i];
+    let mut world = Vec::with_capacity(particle.poses.len());
+    for _ in 0..10 {
+        particle.poses[i] = sample_pose(structure, model, i, &particle.poses, initialization, estimate_yaw, points, rng);
+        model.world_poses(structure, &particle.poses, &mut world);
+        if !model.collides(&world) {
+            return;
+        }
+    }
+    particle.poses[i] = before;
+}
+
 #[allow(clippy::too_many_arguments)]
 fn sample_pose<R: Rng>(
     structure: &Structure,
@@ -127,15 +168,23 @@ fn sample_pose<R: Rng>(
         (Initialization::DataDriven, Some(base)) if !points.is_empty() => {
             let support_origin = if parent == Parent::Table { nalgebra::Point2::origin() } else { surface.area.centre };
             let frame = base * Pose2::default().on_support(support_origin, surface.z);
-            let top = frame.translation.vector.z + model.geometries[i].size.z;
-            match points.near_height(top, 0.012, rng) {
+            // Readings of the object's own top, or — when that is hidden, as under a stack —
+            // of the top of something resting on it, which lies over its support.
+            let tops = tops_above_base(structure, model, i);
+            let base_z = frame.translation.vector.z;
+            let first = if tops.len() > 1 && rng.random_bool(0.5) { rng.random_range(1..tops.len()) } else { 0 };
+            let found = std::iter::once(first)
+                .chain(0..tops.len())
+                .find_map(|k| points.near_height(base_z + tops[k], 0.012, rng));
+            let half = rotated_half(&model.geometries[i].footprint, yaw);
+            match found {
                 Some(point) => {
-                    // The reading is somewhere on the object's top: its centre is within half a
-                    // footprint of it.
-                    let half = rotated_half(&model.geometries[i].footprint, yaw) * 0.8;
+                    // The reading is somewhere on the object's top (or over it): its centre is
+                    // within most of half a footprint of it.
+                    let spread = half * 0.8;
                     let centre = Point3::new(
-                        point.x + rng.random_range(-half.x..=half.x),
-                        point.y + rng.random_range(-half.y..=half.y),
+                        point.x + rng.random_range(-spread.x..=spread.x),
+                        point.y + rng.random_range(-spread.y..=spread.y),
                         frame.translation.vector.z,
                     );
                     let local = frame.inverse_transform_point(&centre);

@@ -47,9 +47,11 @@ pub struct FilterConfig {
     /// Diffusion shrinks by this factor each iteration.
     pub diffusion_decay: f64,
     /// The share of each graph's particles drawn afresh from the initialization at the first
-    /// iteration, halving each iteration (none below 2%): it lets a
+    /// iteration, shrinking by `injection_decay` each iteration (none below 2%): it lets a
     /// graph's cloud escape a wrong local optimum, as sensor resetting does in localization.
     pub injection: f64,
+    /// The injected share shrinks by this factor each iteration.
+    pub injection_decay: f64,
     /// Resampling weights within a graph are likelihoods raised to 1 / temperature: a depth
     /// image's many pixels make one measurement's weights nearly degenerate, and tempering keeps
     /// the cloud's diversity while it converges. The graph posterior is not tempered.
@@ -83,6 +85,7 @@ impl Default for FilterConfig {
             diffusion_min: 0.0015,
             diffusion_decay: 0.7,
             injection: 0.25,
+            injection_decay: 0.7,
             temperature: 10.0,
             estimate_yaw: false,
             enumeration_budget: 20_000,
