@@ -113,7 +113,8 @@ impl Belief {
 
     /// The current estimate.
     pub fn estimate(&self) -> Estimate {
-        estimate(&self.graphs, &self.model, self.config.convergence.map_mass, self.config.convergence.pose_std)
+        let convergence = self.config.convergence;
+        estimate(&self.graphs, &self.model, convergence.map_mass, convergence.pose_std)
     }
 
     /// Iterates until the estimate converges or `max_iterations` pass; `progress` sees each

@@ -34,8 +34,8 @@ pub struct ObjectEstimate {
     pub pose: Pose2,
     /// The mean world position of its base (metres).
     pub world: [f64; 3],
-    /// The spread of its world position over the MAP graph's particles: √(var x + var y),
-    /// metres.
+    /// The spread of its world position over the more likely half of the MAP graph's
+    /// particles: √(var x + var y), metres.
     pub spread: f64,
 }
 
@@ -123,14 +123,20 @@ pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: 
     let weights = normalized(&map.particles.iter().map(|p| p.log_likelihood).collect::<Vec<_>>());
     let n = model.objects.len();
     let mut mean = vec![Pose2::default(); n];
-    // The weighted mean is the estimate; the spread is the cloud's own (unweighted), since
-    // an image's many pixels make the weights of one measurement nearly degenerate.
+    // The weighted mean is the estimate. The spread is the cloud's own, over its more likely
+    // half: an image's many pixels make one measurement's weights nearly degenerate (a
+    // weighted spread would be zero from the start), and the less likely half holds the
+    // particles just drawn afresh to explore.
+    let mut ranked: Vec<f64> = map.particles.iter().map(|p| p.log_likelihood).collect();
+    ranked.sort_by(|a, b| b.total_cmp(a));
+    let cut = ranked.get(ranked.len().saturating_sub(1) / 2).copied().unwrap_or(f64::NEG_INFINITY);
+    let bulk = map.particles.iter().filter(|p| p.log_likelihood >= cut).count().max(1) as f64;
+    let shares: Vec<f64> = map.particles.iter().map(|p| if p.log_likelihood >= cut { 1.0 / bulk } else { 0.0 }).collect();
     let mut world_mean = vec![[0.0f64; 3]; n];
     let mut cloud_mean = vec![[0.0f64; 2]; n];
     let mut cloud_square = vec![[0.0f64; 2]; n];
     let mut world = Vec::new();
-    let share = 1.0 / map.particles.len().max(1) as f64;
-    for (particle, w) in map.particles.iter().zip(&weights) {
+    for ((particle, w), share) in map.particles.iter().zip(&weights).zip(&shares) {
         model.world_poses(&map.structure, &particle.poses, &mut world);
         for i in 0..n {
             mean[i].x += w * particle.poses[i].x;
@@ -141,10 +147,10 @@ pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: 
                 world_mean[i][0] += w * t.x;
                 world_mean[i][1] += w * t.y;
                 world_mean[i][2] += w * t.z;
-                cloud_mean[i][0] += share * t.x;
-                cloud_mean[i][1] += share * t.y;
-                cloud_square[i][0] += share * t.x * t.x;
-                cloud_square[i][1] += share * t.y * t.y;
+                cloud_mean[i][0] += *share * t.x;
+                cloud_mean[i][1] += *share * t.y;
+                cloud_square[i][0] += *share * t.x * t.x;
+                cloud_square[i][1] += *share * t.y * t.y;
             }
         }
     }

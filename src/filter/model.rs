@@ -82,7 +82,7 @@ impl Default for FilterConfig {
             max_iterations: 30,
             initialization: Initialization::DataDriven,
             diffusion_start: 0.01,
-            diffusion_min: 0.0015,
+            diffusion_min: 0.001,
             diffusion_decay: 0.7,
             injection: 0.25,
             injection_decay: 0.7,
