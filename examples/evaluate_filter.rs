@@ -8,7 +8,7 @@ use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::scene::random::RandomScene;
 use apf::scene::read_scene;
-use apf::sensor::Camera;
+use apf::sensor::{Camera, KinectNoise};
 use rand::SeedableRng;
 
 fn main() {
@@ -25,7 +25,7 @@ fn main() {
     for path in names {
         let problem = apf::pddl::parse_problem(&std::fs::read_to_string(&path).expect("readable")).expect("parses");
         let truth = read_scene(&problem, &database).expect("a scene").graph;
-        let trials: Vec<_> = (0..seeds).map(|seed| trial(&truth, &database, &camera, &config, seed).expect("runs")).collect();
+        let trials: Vec<_> = (0..seeds).map(|seed| trial(&truth, &database, &camera, &KinectNoise::default(), &config, seed).expect("runs")).collect();
         print_row(&problem.name.text, &trials);
     }
     println!();
@@ -36,10 +36,24 @@ fn main() {
             .map(|seed| {
                 let truth = RandomScene { objects, geometries: vec!["block-6cm".into(), "colgate-box".into()], random_yaw: false, hold_probability: 0.0, ..RandomScene::default() }
                     .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed));
-                trial(&truth, &database, &camera, &config, seed).expect("runs")
+                trial(&truth, &database, &camera, &KinectNoise::default(), &config, seed).expect("runs")
             })
             .collect();
         print_row(&format!("{objects} objects"), &trials);
+    }
+    println!();
+    println!("| 4 random boxes, noise | MAP graph correct | median position error | median iterations | converged | median time |");
+    println!("|---|---:|---:|---:|---:|---:|");
+    for scale in [0.0, 1.0, 2.0, 4.0] {
+        let sensor = KinectNoise { noise_scale: scale, ..KinectNoise::default() };
+        let trials: Vec<_> = (0..random_seeds)
+            .map(|seed| {
+                let truth = RandomScene { objects: 4, geometries: vec!["block-6cm".into(), "colgate-box".into()], random_yaw: false, hold_probability: 0.0, ..RandomScene::default() }
+                    .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed));
+                trial(&truth, &database, &camera, &sensor, &config, seed).expect("runs")
+            })
+            .collect();
+        print_row(&format!("{scale} × Kinect σ(z)"), &trials);
     }
 }
 

@@ -2,6 +2,7 @@
 
 mod check;
 mod diagnostics;
+mod estimate;
 mod input;
 pub mod memory;
 mod plan;
@@ -73,6 +74,15 @@ enum Command {
     /// bad input (scene, camera, observed image: wrong size, not 16-bit grayscale, truncated,
     /// no valid pixel).
     Render(render::Request),
+    /// Estimate the scene from a depth image: a belief over scene graphs (the axiomatic
+    /// particle filter); prints the MAP graph, its probability, the runner-up hypotheses and
+    /// poses; with --out, writes estimate.pddl (ready for `apf plan`), estimate.json, PNGs, a
+    /// convergence plot and the MAP graph as DOT.
+    ///
+    /// Exit 0 estimated (converged or not: the summary and JSON say which), 2 usage error, 31
+    /// bad input (no objects, unknown geometry, an unreadable or wrong-sized image, no valid
+    /// pixel, a bad camera).
+    Estimate(estimate::Request),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///
     /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
@@ -118,6 +128,7 @@ pub fn run() -> ExitCode {
         Command::Plan(request) => plan::run(&request),
         Command::Scene(request) => scene::run(&request),
         Command::Render(request) => render::run(&request),
+        Command::Estimate(request) => estimate::run(&request),
     };
     ExitCode::from(code)
 }

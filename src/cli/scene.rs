@@ -5,9 +5,9 @@ use super::exit;
 use super::input::{load, load_task_with, load_text};
 use apf::geometry::GeometryDb;
 use apf::pddl::{print_domain, print_problem};
-use apf::report::{scene_dot, SceneReport};
+use apf::report::{scene_dot, scene_tree, SceneReport};
 use apf::scene::{
-    read_scene, symbolic_domain, violations, write_problem, NodeId, NodeKind, PoseFluents, Scene,
+    read_scene, symbolic_domain, violations, write_problem, PoseFluents, Scene,
     SceneError, SupportRule, ValidityOptions, BUNDLED_DOMAIN,
 };
 use apf_pddl::SourceFile;
@@ -157,7 +157,7 @@ pub fn run(request: &Request) -> u8 {
             }
         }
     } else {
-        print_tree(&scene, &database);
+        print!("{}", scene_tree(&scene, &database));
         if valid {
             println!("valid: every object supported, none interpenetrating, clear and handempty consistent");
         } else {
@@ -202,59 +202,3 @@ fn report_error(source: &SourceFile, error: &SceneError) {
     }
 }
 
-fn print_tree(scene: &Scene, database: &GeometryDb) {
-    let graph = &scene.graph;
-    let robots = graph.robots().count();
-    println!(
-        "scene {}: {} objects, {} robot{} (poses in mm and degrees; world = centre of the base)",
-        scene.name,
-        graph.object_count(),
-        robots,
-        if robots == 1 { "" } else { "s" }
-    );
-    let table = graph.table();
-    println!(
-        "{} [{}]",
-        graph.name(table),
-        graph.geometry_name(table).unwrap_or_default()
-    );
-    print_children(scene, database, table, "");
-    for robot in graph.robots() {
-        let held = graph.children(robot);
-        println!(
-            "{} [robot{}]",
-            graph.name(robot),
-            if held.is_empty() { ", hand empty" } else { "" }
-        );
-        print_children(scene, database, robot, "");
-    }
-}
-
-fn print_children(scene: &Scene, database: &GeometryDb, id: NodeId, indent: &str) {
-    let graph = &scene.graph;
-    let children = graph.children(id);
-    for (index, (child, relation)) in children.iter().enumerate() {
-        let last = index + 1 == children.len();
-        let NodeKind::Object { geometry, pose } = &graph.node(*child).kind else {
-            continue;
-        };
-        let world = graph
-            .world_pose(*child, database)
-            .map(|pose| {
-                let t = pose.translation.vector * 1000.0;
-                let yaw = pose.rotation.euler_angles().2.to_degrees();
-                format!("world ({:7.1} {:7.1} {:7.1}) {yaw:6.1}°", t.x, t.y, t.z)
-            })
-            .unwrap_or_else(|| "world unknown".into());
-        println!(
-            "{indent}{} {relation} {} [{geometry}]  pose ({:7.1} {:7.1}) {:6.1}°  {world}",
-            if last { "└─" } else { "├─" },
-            graph.name(*child),
-            pose.x * 1000.0,
-            pose.y * 1000.0,
-            pose.yaw.to_degrees(),
-        );
-        let deeper = format!("{indent}{}", if last { "   " } else { "│  " });
-        print_children(scene, database, *child, &deeper);
-    }
-}

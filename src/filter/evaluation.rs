@@ -71,12 +71,12 @@ pub fn structure_of(scene: &SceneGraph, objects: &[KnownObject], robots: &[Strin
     }
 }
 
-/// Simulates a Kinect observation of `truth` (noise drawn from `seed`), estimates the scene
-/// with `config`, and scores the estimate.
-pub fn trial(truth: &SceneGraph, database: &GeometryDb, camera: &Camera, config: &FilterConfig, seed: u64) -> Result<Trial, ModelError> {
+/// Simulates an observation of `truth` through `sensor` (noise drawn from `seed`), estimates
+/// the scene with `config`, and scores the estimate.
+pub fn trial(truth: &SceneGraph, database: &GeometryDb, camera: &Camera, sensor: &KinectNoise, config: &FilterConfig, seed: u64) -> Result<Trial, ModelError> {
     let table = truth.geometry_name(truth.table()).unwrap_or("table-top").to_string();
     let full = Renderer::new(*camera, database, &table).map_err(|_| ModelError::UnknownTable(table.clone()))?;
-    let observation = KinectNoise::default()
+    let observation = sensor
         .apply(&full.render_scene(truth, database), camera, seed)
         .downsampled(config.downsample);
     let working = Renderer::new(camera.downsampled(config.downsample), database, &table).map_err(|_| ModelError::UnknownTable(table.clone()))?;

@@ -25,6 +25,69 @@ pub struct KnownObject {
     pub held_by: Option<String>,
 }
 
+impl KnownObject {
+    /// An object from a command-line spec: `name:geometry`, or a bare `name` whose geometry is
+    /// the database entry named by its stem (the name without trailing digits) followed by
+    /// `-` and a size (`block1` → `block-6cm`, `colgate` → `colgate-box`, `bowl` → `bowl-16cm`).
+    ///
+    /// ```
+    /// let database = apf::geometry::GeometryDb::bundled();
+    /// let block = apf::filter::KnownObject::from_spec("block2", &database).unwrap();
+    /// assert_eq!(block.geometry, "block-6cm");
+    /// assert!(apf::filter::KnownObject::from_spec("teapot", &database).is_err());
+    /// ```
+    pub fn from_spec(spec: &str, database: &GeometryDb) -> Result<KnownObject, String> {
+        let spec = spec.trim().to_lowercase();
+        let (name, geometry) = match spec.split_once(':') {
+            Some((name, geometry)) => {
+                if database.get(geometry).is_none() {
+                    return Err(format!(
+                        "`{name}`: geometry `{geometry}` is not in the geometry database (it has: {})",
+                        database.names().collect::<Vec<_>>().join(", ")
+                    ));
+                }
+                (name.to_string(), geometry.to_string())
+            }
+            None => {
+                let stem = spec.trim_end_matches(|c: char| c.is_ascii_digit());
+                let matches: Vec<&str> = database
+                    .names()
+                    .filter(|g| g.split('-').next() == Some(stem))
+                    .collect();
+                match matches.as_slice() {
+                    [one] => (spec.clone(), one.to_string()),
+                    [] => {
+                        return Err(format!(
+                            "`{spec}`: no geometry is named after `{stem}`; write `{spec}:GEOMETRY` with one of: {}",
+                            database.names().collect::<Vec<_>>().join(", ")
+                        ))
+                    }
+                    several => {
+                        return Err(format!(
+                            "`{spec}` could be {}: write `{spec}:GEOMETRY`",
+                            several.join(" or ")
+                        ))
+                    }
+                }
+            }
+        };
+        let valid = name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+        if !valid {
+            return Err(format!("`{name}` is not a PDDL object name"));
+        }
+        if database.get(&name).is_some() {
+            return Err(format!("`{name}` names a geometry; objects need names of their own (PDDL has one namespace)"));
+        }
+        Ok(KnownObject {
+            name,
+            geometry,
+            optional: false,
+            held_by: None,
+        })
+    }
+}
+
 /// Where an object is in a structure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Parent {

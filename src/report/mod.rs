@@ -1,7 +1,12 @@
-//! Outputs for people and scripts: the scene as JSON and as a Graphviz DOT graph.
+//! Outputs for people and scripts: the scene as JSON, as a Graphviz DOT graph and as a tree of
+//! text; the filter's convergence plot.
 
 mod dot;
+mod plot;
 mod scene;
+mod tree;
 
 pub use dot::scene_dot;
+pub use plot::{convergence_plot, residual_png, PlotError};
+pub use tree::scene_tree;
 pub use scene::{ObjectReport, SceneReport, WorldPose};

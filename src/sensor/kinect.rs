@@ -29,6 +29,9 @@ pub struct KinectNoise {
     /// A jump in depth to a neighbour beyond this (metres, plus 1% of the depth) is an edge:
     /// the farther side gives no reading.
     pub edge_jump: f64,
+    /// Multiplies the axial noise (1 = a Kinect v1; 0 = quantization and dropouts only), for
+    /// experiments on noisier or cleaner sensors.
+    pub noise_scale: f64,
 }
 
 impl Default for KinectNoise {
@@ -41,6 +44,7 @@ impl Default for KinectNoise {
             max_range: 4.5,
             grazing_limit_degrees: 80.0,
             edge_jump: 0.02,
+            noise_scale: 1.0,
         }
     }
 }
@@ -124,7 +128,7 @@ impl KinectNoise {
                         continue;
                     }
                 }
-                let sigma = self.sigma(z);
+                let sigma = self.sigma(z) * self.noise_scale;
                 let step = self.quantization_step(z);
                 // Gaussian part so that, with the quantization's step²/12, the total variance
                 // is the measured σ(z)².

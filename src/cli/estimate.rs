@@ -1,0 +1,241 @@
+//! `apf estimate --depth DEPTH.png --objects ...`: the belief over scene graphs from one depth
+//! image; the MAP state as PDDL axioms, with a report.
+
+use super::exit;
+use apf::filter::{Belief, FilterConfig, Initialization, KnownObject, LikelihoodModel, Model};
+use apf::geometry::GeometryDb;
+use apf::pddl::{parse_problem, print_problem};
+use apf::render::Renderer;
+use apf::report::{convergence_plot, residual_png, scene_dot, scene_tree, SceneReport};
+use apf::scene::{violations, write_problem, PoseFluents, Scene};
+use apf::sensor::{Camera, DepthImage};
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What `apf estimate` is asked.
+#[derive(clap::Args)]
+pub struct Request {
+    /// The observed depth image: 16-bit grayscale PNG in millimetres, 0 = no reading.
+    #[arg(long, value_name = "PNG")]
+    depth: PathBuf,
+    /// The camera (default: the bundled Kinect v1 on a PR2's head).
+    #[arg(long, value_name = "FILE")]
+    camera: Option<PathBuf>,
+    /// The objects on the table: `name` (geometry from the name: block1 → block-6cm) or
+    /// `name:geometry`, comma-separated.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    objects: Vec<String>,
+    /// Objects that may be absent, comma-separated, as `--objects`.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    optional: Vec<String>,
+    /// Objects the robot holds (known from proprioception), as `--objects`.
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    held: Vec<String>,
+    /// The robot.
+    #[arg(long, default_value = "pr2")]
+    robot: String,
+    /// Particles per graph hypothesis.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    particles: u32,
+    /// Iterations at most.
+    #[arg(long, default_value_t = 30)]
+    max_iterations: usize,
+    /// The random seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Working resolution: the camera's divided by this.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=64))]
+    downsample: u32,
+    /// How particles start.
+    #[arg(long, value_enum, default_value_t = Start::DataDriven)]
+    init: Start,
+    /// The measurement model.
+    #[arg(long, value_enum, default_value_t = Model_::Robust)]
+    likelihood: Model_,
+    /// The goal written into estimate.pddl, as a PDDL formula (default: `(and)`).
+    #[arg(long, value_name = "FORMULA")]
+    goal: Option<String>,
+    /// The geometry database (default: the bundled one).
+    #[arg(long, value_name = "FILE")]
+    geometry: Option<PathBuf>,
+    /// Write the report here: estimate.pddl, estimate.json, observed.png, map.png,
+    /// residual.png, convergence.png, map.dot.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Start {
+    /// From the observed points above the table.
+    DataDriven,
+    /// Uniform over the table and the parents' tops (the paper's).
+    Uniform,
+}
+
+#[allow(non_camel_case_types)]
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Model_ {
+    /// Gaussian with the Kinect's σ(z), mixed with uniform outliers.
+    Robust,
+    /// The paper's sliding-window sum of squared differences.
+    Ssd,
+}
+
+fn input_error(message: impl std::fmt::Display) -> u8 {
+    eprintln!("error: {message}");
+    exit::INPUT_ERROR
+}
+
+/// Runs the subcommand: 0 estimated (converged or not: the summary and JSON say which), 31 bad
+/// input (no objects, unknown geometry, an unreadable or wrong-sized image, no valid pixel).
+pub fn run(request: &Request) -> u8 {
+    let database = match &request.geometry {
+        Some(path) => match GeometryDb::load(path) {
+            Ok(database) => database,
+            Err(error) => return input_error(error),
+        },
+        None => GeometryDb::bundled(),
+    };
+    if request.objects.is_empty() && request.optional.is_empty() && request.held.is_empty() {
+        return input_error("no objects: say what is on the table with --objects NAME,... (e.g. --objects block1,block2,colgate)");
+    }
+    let mut objects = Vec::new();
+    let groups = [(&request.objects, false, false), (&request.optional, true, false), (&request.held, false, true)];
+    for (specs, optional, held) in groups {
+        for spec in specs.iter().filter(|s| !s.trim().is_empty()) {
+            match KnownObject::from_spec(spec, &database) {
+                Ok(object) => objects.push(KnownObject {
+                    optional,
+                    held_by: held.then(|| request.robot.clone()),
+                    ..object
+                }),
+                Err(message) => return input_error(message),
+            }
+        }
+    }
+    let camera = match &request.camera {
+        Some(path) => match Camera::load(path) {
+            Ok(camera) => camera,
+            Err(error) => return input_error(error),
+        },
+        None => Camera::kinect_pr2(),
+    };
+    let observed = match DepthImage::read_png(&request.depth, &camera) {
+        Ok(image) => image.downsampled(request.downsample),
+        Err(error) => return input_error(error),
+    };
+    let goal = match &request.goal {
+        Some(text) => match parse_problem(&format!("(define (problem goal) (:domain tabletop) (:init) (:goal {text}))")) {
+            Ok(problem) => problem.goal,
+            Err(diagnostic) => return input_error(format!("--goal is not a PDDL formula: {}", diagnostic.kind)),
+        },
+        None => apf::pddl::ast::Formula::and(vec![]),
+    };
+    let working = camera.downsampled(request.downsample);
+    let table = "table-top";
+    let renderer = match Renderer::new(working, &database, table) {
+        Ok(renderer) => renderer,
+        Err(error) => return input_error(error),
+    };
+    let config = FilterConfig {
+        particles_per_graph: request.particles as usize,
+        max_iterations: request.max_iterations,
+        seed: request.seed,
+        downsample: request.downsample,
+        initialization: match request.init {
+            Start::DataDriven => Initialization::DataDriven,
+            Start::Uniform => Initialization::Uniform,
+        },
+        likelihood: match request.likelihood {
+            Model_::Robust => LikelihoodModel::robust(),
+            Model_::Ssd => LikelihoodModel::sliding_window_ssd(),
+        },
+        ..FilterConfig::default()
+    };
+    let model = match Model::new(objects, vec![request.robot.clone()], &database, table, renderer, config.validity) {
+        Ok(model) => model,
+        Err(error) => return input_error(error),
+    };
+    let start = Instant::now();
+    let mut belief = match Belief::new(model, config.clone(), observed) {
+        Ok(belief) => belief,
+        Err(error) => return input_error(format!("{}: {error}", request.depth.display())),
+    };
+    let graphs = belief.graphs().len();
+    let progress = ProgressBar::new(config.max_iterations as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:30} iteration {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let estimate = belief.run(|stats| {
+        progress.set_position(stats.iteration as u64);
+        progress.set_message(format!("MAP p = {:.3}, spread {:.1} mm, {:.0} ms", stats.map_probability, stats.spread * 1000.0, stats.seconds * 1000.0));
+    });
+    progress.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let iterations = belief.history().len() - 1;
+    let model = belief.model();
+    let scene = Scene {
+        name: "estimate".into(),
+        graph: estimate.scene_graph(model),
+        goal,
+    };
+
+    println!(
+        "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({graphs} graph hypotheses{}, {:.2} s)",
+        estimate.map_probability(),
+        if estimate.converged { "converged" } else { "NOT converged" },
+        if iterations == 1 { "" } else { "s" },
+        if belief.is_sampled() { ", sampled by MCMC" } else { "" },
+        seconds
+    );
+    print!("{}", scene_tree(&scene, &database));
+    println!("pose spread (largest): {:.1} mm", estimate.spread * 1000.0);
+    let runners: Vec<_> = estimate.posterior.iter().skip(1).take(4).collect();
+    if !runners.is_empty() {
+        println!("runner-up hypotheses:");
+        for graph in runners {
+            println!("  {:.4}  {}", graph.probability, graph.class);
+        }
+    }
+    let invalid = violations(&scene.graph, &database, &config.validity);
+    for violation in &invalid {
+        eprintln!("warning: the MAP state is not physically valid: {violation}");
+    }
+    if let Some(dir) = &request.out {
+        if let Err(message) = write_report(dir, &belief, &scene, &database, &estimate, seconds) {
+            return input_error(message);
+        }
+        println!("report: {}", dir.display());
+    }
+    exit::SUCCESS
+}
+
+fn write_report(dir: &Path, belief: &Belief, scene: &Scene, database: &GeometryDb, estimate: &apf::filter::Estimate, seconds: f64) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let write = |name: &str, text: String| std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()));
+    write("estimate.pddl", print_problem(&write_problem(scene, database, PoseFluents::Include)))?;
+    write("map.dot", scene_dot(&scene.graph))?;
+    let report = serde_json::json!({
+        "map": SceneReport::new(scene, database, violations(&scene.graph, database, &Default::default())),
+        "map_probability": estimate.map_probability(),
+        "converged": estimate.converged,
+        "spread": estimate.spread,
+        "objects": estimate.objects,
+        "posterior": estimate.posterior,
+        "iterations": belief.history(),
+        "seconds": seconds,
+    });
+    write("estimate.json", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?)?;
+    let observed = belief.likelihood().observation();
+    let rendered = belief.model().renderer.render_scene(&scene.graph, database);
+    observed.write_preview(&dir.join("observed.png")).map_err(|e| e.to_string())?;
+    rendered.write_preview(&dir.join("map.png")).map_err(|e| e.to_string())?;
+    residual_png(&dir.join("residual.png"), observed, &rendered).map_err(|e| e.to_string())?;
+    let history = belief.history();
+    let probability: Vec<f64> = history.iter().map(|s| s.map_probability).collect();
+    let spread: Vec<f64> = history.iter().map(|s| s.spread * 1000.0).collect();
+    convergence_plot(&dir.join("convergence.png"), &probability, &spread).map_err(|e| e.to_string())?;
+    Ok(())
+}
