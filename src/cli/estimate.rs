@@ -102,7 +102,11 @@ pub fn run(request: &Request) -> u8 {
         return input_error("no objects: say what is on the table with --objects NAME,... (e.g. --objects block1,block2,colgate)");
     }
     let mut objects = Vec::new();
-    let groups = [(&request.objects, false, false), (&request.optional, true, false), (&request.held, false, true)];
+    let groups = [
+        (&request.objects, false, false),
+        (&request.optional, true, false),
+        (&request.held, false, true),
+    ];
     for (specs, optional, held) in groups {
         for spec in specs.iter().filter(|s| !s.trim().is_empty()) {
             match KnownObject::from_spec(spec, &database) {
@@ -127,9 +131,13 @@ pub fn run(request: &Request) -> u8 {
         Err(error) => return input_error(error),
     };
     let goal = match &request.goal {
-        Some(text) => match parse_problem(&format!("(define (problem goal) (:domain tabletop) (:init) (:goal {text}))")) {
+        Some(text) => match parse_problem(&format!(
+            "(define (problem goal) (:domain tabletop) (:init) (:goal {text}))"
+        )) {
             Ok(problem) => problem.goal,
-            Err(diagnostic) => return input_error(format!("--goal is not a PDDL formula: {}", diagnostic.kind)),
+            Err(diagnostic) => {
+                return input_error(format!("--goal is not a PDDL formula: {}", diagnostic.kind))
+            }
         },
         None => apf::pddl::ast::Formula::and(vec![]),
     };
@@ -154,7 +162,14 @@ pub fn run(request: &Request) -> u8 {
         },
         ..FilterConfig::default()
     };
-    let model = match Model::new(objects, vec![request.robot.clone()], &database, table, renderer, config.validity) {
+    let model = match Model::new(
+        objects,
+        vec![request.robot.clone()],
+        &database,
+        table,
+        renderer,
+        config.validity,
+    ) {
         Ok(model) => model,
         Err(error) => return input_error(error),
     };
@@ -166,11 +181,17 @@ pub fn run(request: &Request) -> u8 {
     let graphs = belief.graphs().len();
     let progress = ProgressBar::new(config.max_iterations as u64);
     progress.set_style(
-        ProgressStyle::with_template("{bar:30} iteration {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template("{bar:30} iteration {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let estimate = belief.run(|stats| {
         progress.set_position(stats.iteration as u64);
-        progress.set_message(format!("MAP p = {:.3}, spread {:.1} mm, {:.0} ms", stats.map_probability, stats.spread * 1000.0, stats.seconds * 1000.0));
+        progress.set_message(format!(
+            "MAP p = {:.3}, spread {:.1} mm, {:.0} ms",
+            stats.map_probability,
+            stats.spread * 1000.0,
+            stats.seconds * 1000.0
+        ));
     });
     progress.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
@@ -212,10 +233,23 @@ pub fn run(request: &Request) -> u8 {
     exit::SUCCESS
 }
 
-fn write_report(dir: &Path, belief: &Belief, scene: &Scene, database: &GeometryDb, estimate: &apf::filter::Estimate, seconds: f64) -> Result<(), String> {
+fn write_report(
+    dir: &Path,
+    belief: &Belief,
+    scene: &Scene,
+    database: &GeometryDb,
+    estimate: &apf::filter::Estimate,
+    seconds: f64,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let write = |name: &str, text: String| std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()));
-    write("estimate.pddl", print_problem(&write_problem(scene, database, PoseFluents::Include)))?;
+    let write = |name: &str, text: String| {
+        std::fs::write(dir.join(name), text)
+            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+    };
+    write(
+        "estimate.pddl",
+        print_problem(&write_problem(scene, database, PoseFluents::Include)),
+    )?;
     write("map.dot", scene_dot(&scene.graph))?;
     let report = serde_json::json!({
         "map": SceneReport::new(scene, database, violations(&scene.graph, database, &Default::default())),
@@ -227,15 +261,23 @@ fn write_report(dir: &Path, belief: &Belief, scene: &Scene, database: &GeometryD
         "iterations": belief.history(),
         "seconds": seconds,
     });
-    write("estimate.json", serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?)?;
+    write(
+        "estimate.json",
+        serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?,
+    )?;
     let observed = belief.likelihood().observation();
     let rendered = belief.model().renderer.render_scene(&scene.graph, database);
-    observed.write_preview(&dir.join("observed.png")).map_err(|e| e.to_string())?;
-    rendered.write_preview(&dir.join("map.png")).map_err(|e| e.to_string())?;
+    observed
+        .write_preview(&dir.join("observed.png"))
+        .map_err(|e| e.to_string())?;
+    rendered
+        .write_preview(&dir.join("map.png"))
+        .map_err(|e| e.to_string())?;
     residual_png(&dir.join("residual.png"), observed, &rendered).map_err(|e| e.to_string())?;
     let history = belief.history();
     let probability: Vec<f64> = history.iter().map(|s| s.map_probability).collect();
     let spread: Vec<f64> = history.iter().map(|s| s.spread * 1000.0).collect();
-    convergence_plot(&dir.join("convergence.png"), &probability, &spread).map_err(|e| e.to_string())?;
+    convergence_plot(&dir.join("convergence.png"), &probability, &spread)
+        .map_err(|e| e.to_string())?;
     Ok(())
 }

@@ -7,8 +7,8 @@ use apf::geometry::GeometryDb;
 use apf::pddl::{print_domain, print_problem};
 use apf::report::{scene_dot, scene_tree, SceneReport};
 use apf::scene::{
-    read_scene, symbolic_domain, violations, write_problem, PoseFluents, Scene,
-    SceneError, SupportRule, ValidityOptions, BUNDLED_DOMAIN,
+    read_scene, symbolic_domain, violations, write_problem, PoseFluents, Scene, SceneError,
+    SupportRule, ValidityOptions, BUNDLED_DOMAIN,
 };
 use apf_pddl::SourceFile;
 use clap::ValueEnum;
@@ -201,4 +201,3 @@ fn report_error(source: &SourceFile, error: &SceneError) {
         None => eprintln!("{}: error: {error}", source.name),
     }
 }
-

@@ -1,7 +1,7 @@
 //! The belief and its loop: measure every particle, weigh the graphs, test convergence, then
 //! resample and diffuse — until converged; predict applies an action, observe takes a new image.
 
-use super::estimate::{estimate, Estimate};
+use super::estimate::{estimate, graph_masses, Estimate};
 use super::hypotheses::{enumerate, flat, propose, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
@@ -56,7 +56,11 @@ pub struct Belief {
 impl Belief {
     /// A belief over every plausible graph (or, past the enumeration budget, a sampled set),
     /// initialized and measured against `observation` (at the working resolution).
-    pub fn new(model: Model, config: FilterConfig, observation: DepthImage) -> Result<Belief, LikelihoodError> {
+    pub fn new(
+        model: Model,
+        config: FilterConfig,
+        observation: DepthImage,
+    ) -> Result<Belief, LikelihoodError> {
         let likelihood = Likelihood::new(config.likelihood, observation, &model.renderer)?;
         let points = ObservedPoints::new(likelihood.observation(), &model);
         let mut belief = Belief {
@@ -71,7 +75,12 @@ impl Belief {
             history: Vec::new(),
         };
         let start = Instant::now();
-        let structures: Vec<Structure> = match enumerate(&belief.model.objects, &belief.model.robots, &database_of(&belief.model), belief.config.enumeration_budget) {
+        let structures: Vec<Structure> = match enumerate(
+            &belief.model.objects,
+            &belief.model.robots,
+            &database_of(&belief.model),
+            belief.config.enumeration_budget,
+        ) {
             Some(classes) => classes.into_iter().map(|(s, _)| s).collect(),
             None => {
                 belief.sampled = true;
@@ -114,7 +123,13 @@ impl Belief {
     /// The current estimate.
     pub fn estimate(&self) -> Estimate {
         let convergence = self.config.convergence;
-        estimate(&self.graphs, &self.model, convergence.map_mass, convergence.pose_std)
+        estimate(
+            &self.graphs,
+            &self.model,
+            convergence.map_mass,
+            convergence.pose_std,
+            self.config.temperature,
+        )
     }
 
     /// Iterates until the estimate converges or `max_iterations` pass; `progress` sees each
@@ -134,43 +149,79 @@ impl Belief {
     pub fn iterate(&mut self) -> IterationStats {
         let start = Instant::now();
         self.iteration += 1;
-        let sigma = diffuse::sigma(self.config.diffusion_start, self.config.diffusion_decay, self.config.diffusion_min, self.iteration - 1);
+        let sigma = diffuse::sigma(
+            self.config.diffusion_start,
+            self.config.diffusion_decay,
+            self.config.diffusion_min,
+            self.iteration - 1,
+        );
         if self.sampled {
             self.mcmc_step();
         }
         self.resample();
         let (model, estimate_yaw) = (&self.model, self.config.estimate_yaw);
         let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
-        let injection = self.config.injection * self.config.injection_decay.powi(self.iteration as i32 - 1);
+        let injection =
+            self.config.injection * self.config.injection_decay.powi(self.iteration as i32 - 1);
         let injection = if injection < 0.02 { 0.0 } else { injection };
         let (initialization, points) = (self.config.initialization, &self.points);
-        self.graphs.par_iter_mut().zip(seeds).for_each(|(graph, seed)| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            for particle in &mut graph.particles {
-                diffuse::diffuse(particle, &graph.structure, model, sigma, estimate_yaw, &mut rng);
-            }
-            let fresh = (graph.particles.len() as f64 * injection).floor() as usize;
-            if fresh > 0 {
-                // The least likely particles go (resampling sorts them by likelihood): half are
-                // drawn afresh, half are copies of the best with one object drawn afresh, so a
-                // cloud stuck with one object wrong can fix it without losing the others.
-                let whole = fresh / 2;
-                let new = initial_particles(&graph.structure, model, whole, initialization, estimate_yaw, points, &mut rng);
-                let len = graph.particles.len();
-                graph.particles.splice(len - whole.., new);
-                let present = graph.structure.order();
-                let free: Vec<usize> = present.into_iter().filter(|i| model.support(graph.structure.parents[*i]).is_some()).collect();
-                if !free.is_empty() {
-                    let best = graph.particles.len() - fresh;
-                    for k in 0..fresh - whole {
-                        let mut copy = graph.particles[k % best.max(1)].clone();
-                        let object = free[rng.random_range(0..free.len())];
-                        redraw_object(&mut copy, &graph.structure, model, object, initialization, estimate_yaw, points, &mut rng);
-                        graph.particles[best + k] = copy;
+        self.graphs
+            .par_iter_mut()
+            .zip(seeds)
+            .for_each(|(graph, seed)| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                for particle in &mut graph.particles {
+                    diffuse::diffuse(
+                        particle,
+                        &graph.structure,
+                        model,
+                        sigma,
+                        estimate_yaw,
+                        &mut rng,
+                    );
+                }
+                let fresh = (graph.particles.len() as f64 * injection).floor() as usize;
+                if fresh > 0 {
+                    // The least likely particles go (resampling sorts them by likelihood): half are
+                    // drawn afresh, half are copies of the best with one object drawn afresh, so a
+                    // cloud stuck with one object wrong can fix it without losing the others.
+                    let whole = fresh / 2;
+                    let new = initial_particles(
+                        &graph.structure,
+                        model,
+                        whole,
+                        initialization,
+                        estimate_yaw,
+                        points,
+                        &mut rng,
+                    );
+                    let len = graph.particles.len();
+                    graph.particles.splice(len - whole.., new);
+                    let present = graph.structure.order();
+                    let free: Vec<usize> = present
+                        .into_iter()
+                        .filter(|i| model.support(graph.structure.parents[*i]).is_some())
+                        .collect();
+                    if !free.is_empty() {
+                        let best = graph.particles.len() - fresh;
+                        for k in 0..fresh - whole {
+                            let mut copy = graph.particles[k % best.max(1)].clone();
+                            let object = free[rng.random_range(0..free.len())];
+                            redraw_object(
+                                &mut copy,
+                                &graph.structure,
+                                model,
+                                object,
+                                initialization,
+                                estimate_yaw,
+                                points,
+                                &mut rng,
+                            );
+                            graph.particles[best + k] = copy;
+                        }
                     }
                 }
-            }
-        });
+            });
         self.measure();
         self.record(start, sigma)
     }
@@ -184,7 +235,15 @@ impl Belief {
             let class = after.class_key(&self.model.objects);
             let mut particles = graph.particles;
             for particle in &mut particles {
-                predict_particle(particle, &graph.structure, &after, action, &self.model, spread, &mut self.rng);
+                predict_particle(
+                    particle,
+                    &graph.structure,
+                    &after,
+                    action,
+                    &self.model,
+                    spread,
+                    &mut self.rng,
+                );
             }
             match merged.iter_mut().find(|g| g.class == class) {
                 Some(existing) => existing.particles.extend(particles),
@@ -202,7 +261,8 @@ impl Belief {
     /// Takes a new observation (after an action): measures every particle against it and
     /// restarts the diffusion's annealing from half its starting σ.
     pub fn observe(&mut self, observation: DepthImage) -> Result<(), LikelihoodError> {
-        self.likelihood = Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
+        self.likelihood =
+            Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
         self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
         self.iteration = 1;
         let start = Instant::now();
@@ -212,7 +272,15 @@ impl Belief {
     }
 
     fn add_graph(&mut self, structure: Structure, count: usize) {
-        let particles = initial_particles(&structure, &self.model, count, self.config.initialization, self.config.estimate_yaw, &self.points, &mut self.rng);
+        let particles = initial_particles(
+            &structure,
+            &self.model,
+            count,
+            self.config.initialization,
+            self.config.estimate_yaw,
+            &self.points,
+            &mut self.rng,
+        );
         let class = structure.class_key(&self.model.objects);
         self.graphs.push(GraphBelief {
             structure,
@@ -247,7 +315,7 @@ impl Belief {
     /// Shares the particles out by posterior (with the floor), then resamples each graph
     /// systematically when its effective sample size is below half or its share changed.
     fn resample(&mut self) {
-        let masses = normalized(&self.graphs.iter().map(|g| g.log_evidence).collect::<Vec<_>>());
+        let masses = graph_masses(&self.graphs, self.config.temperature);
         let per_graph = self.config.particles_per_graph;
         let total = per_graph * self.graphs.len();
         let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
@@ -260,13 +328,24 @@ impl Belief {
         };
         let temperature = self.config.temperature.max(1e-9);
         for (graph, count) in self.graphs.iter_mut().zip(counts) {
-            let weights = normalized(&graph.particles.iter().map(|p| p.log_likelihood / temperature).collect::<Vec<_>>());
+            let weights = normalized(
+                &graph
+                    .particles
+                    .iter()
+                    .map(|p| p.log_likelihood / temperature)
+                    .collect::<Vec<_>>(),
+            );
             let ess = effective_sample_size(&weights);
             if count != graph.particles.len() || ess < graph.particles.len() as f64 / 2.0 {
                 let picked = systematic(&weights, count, &mut self.rng);
-                graph.particles = picked.into_iter().map(|i| graph.particles[i].clone()).collect();
+                graph.particles = picked
+                    .into_iter()
+                    .map(|i| graph.particles[i].clone())
+                    .collect();
             }
-            graph.particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+            graph
+                .particles
+                .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
         }
     }
 
@@ -279,9 +358,15 @@ impl Belief {
             if structures.len() >= self.config.sampled_graphs {
                 break;
             }
-            let Some(next) = propose(&current, &self.model.objects, &database, &mut self.rng) else { break };
+            let Some(next) = propose(&current, &self.model.objects, &database, &mut self.rng)
+            else {
+                break;
+            };
             let key = next.class_key(&self.model.objects);
-            if !structures.iter().any(|s| s.class_key(&self.model.objects) == key) {
+            if !structures
+                .iter()
+                .any(|s| s.class_key(&self.model.objects) == key)
+            {
                 structures.push(next.clone());
             }
             current = next;
@@ -293,16 +378,30 @@ impl Belief {
     /// graph drawn by posterior mass — take their place, to compete by their evidence.
     fn mcmc_step(&mut self) {
         let database = database_of(&self.model);
-        let masses = normalized(&self.graphs.iter().map(|g| g.log_evidence).collect::<Vec<_>>());
+        let masses = graph_masses(&self.graphs, self.config.temperature);
         let mut order: Vec<usize> = (0..self.graphs.len()).collect();
         order.sort_by(|a, b| masses[*a].total_cmp(&masses[*b]));
-        let retire: Vec<usize> = order.iter().copied().take_while(|i| masses[*i] < 1e-3).take(4).collect();
+        let retire: Vec<usize> = order
+            .iter()
+            .copied()
+            .take_while(|i| masses[*i] < 1e-3)
+            .take(4)
+            .collect();
         let mut proposals = Vec::new();
         for _ in 0..retire.len() {
             let from = systematic(&masses, 1, &mut self.rng)[0];
-            if let Some(next) = propose(&self.graphs[from].structure, &self.model.objects, &database, &mut self.rng) {
+            if let Some(next) = propose(
+                &self.graphs[from].structure,
+                &self.model.objects,
+                &database,
+                &mut self.rng,
+            ) {
                 let key = next.class_key(&self.model.objects);
-                if !self.graphs.iter().any(|g| g.class == key) && !proposals.iter().any(|s: &Structure| s.class_key(&self.model.objects) == key) {
+                if !self.graphs.iter().any(|g| g.class == key)
+                    && !proposals
+                        .iter()
+                        .any(|s: &Structure| s.class_key(&self.model.objects) == key)
+                {
                     proposals.push(next);
                 }
             }

@@ -14,8 +14,17 @@ pub fn sigma(start: f64, decay: f64, floor: f64, iteration: usize) -> f64 {
 
 /// Moves every object of a particle by N(0, σ²) in x and y (and yaw by N(0, (σ/5 cm)²) rad
 /// when estimated), keeping the move only if the sample stays valid.
-pub fn diffuse(particle: &mut Particle, structure: &Structure, model: &Model, sigma: f64, estimate_yaw: bool, rng: &mut impl Rng) {
-    let Ok(step) = Normal::new(0.0, sigma) else { return };
+pub fn diffuse(
+    particle: &mut Particle,
+    structure: &Structure,
+    model: &Model,
+    sigma: f64,
+    estimate_yaw: bool,
+    rng: &mut impl Rng,
+) {
+    let Ok(step) = Normal::new(0.0, sigma) else {
+        return;
+    };
     let before = particle.poses.clone();
     for i in structure.order() {
         if model.support(structure.parents[i]).is_none() {

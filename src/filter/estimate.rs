@@ -92,16 +92,38 @@ impl Estimate {
                 },
                 Parent::Absent => continue,
             };
-            let _ = scene.add_object(&object.name, &model.objects[i].geometry, parent, relation, object.pose);
+            let _ = scene.add_object(
+                &object.name,
+                &model.objects[i].geometry,
+                parent,
+                relation,
+                object.pose,
+            );
         }
         scene
     }
 }
 
+/// The posterior over graphs: each graph's evidence divided by `temperature`, normalized (a
+/// uniform prior over classes).
+pub fn graph_masses(graphs: &[GraphBelief], temperature: f64) -> Vec<f64> {
+    normalized(
+        &graphs
+            .iter()
+            .map(|g| g.log_evidence / temperature.max(1e-9))
+            .collect::<Vec<_>>(),
+    )
+}
+
 /// The posterior over the graphs and the MAP estimate.
-pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: f64) -> Estimate {
-    let evidences: Vec<f64> = graphs.iter().map(|g| g.log_evidence).collect();
-    let masses = normalized(&evidences);
+pub fn estimate(
+    graphs: &[GraphBelief],
+    model: &Model,
+    map_mass: f64,
+    pose_std: f64,
+    temperature: f64,
+) -> Estimate {
+    let masses = graph_masses(graphs, temperature);
     let mut posterior: Vec<(usize, GraphPosterior)> = graphs
         .iter()
         .zip(&masses)
@@ -120,7 +142,12 @@ pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: 
         .collect();
     posterior.sort_by(|a, b| b.1.probability.total_cmp(&a.1.probability));
     let map = &graphs[posterior[0].0];
-    let weights = normalized(&map.particles.iter().map(|p| p.log_likelihood).collect::<Vec<_>>());
+    let weights = normalized(
+        &map.particles
+            .iter()
+            .map(|p| p.log_likelihood)
+            .collect::<Vec<_>>(),
+    );
     let n = model.objects.len();
     let mut mean = vec![Pose2::default(); n];
     // The weighted mean is the estimate. The spread is the cloud's own, over its more likely
@@ -129,9 +156,27 @@ pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: 
     // particles just drawn afresh to explore.
     let mut ranked: Vec<f64> = map.particles.iter().map(|p| p.log_likelihood).collect();
     ranked.sort_by(|a, b| b.total_cmp(a));
-    let cut = ranked.get(ranked.len().saturating_sub(1) / 2).copied().unwrap_or(f64::NEG_INFINITY);
-    let bulk = map.particles.iter().filter(|p| p.log_likelihood >= cut).count().max(1) as f64;
-    let shares: Vec<f64> = map.particles.iter().map(|p| if p.log_likelihood >= cut { 1.0 / bulk } else { 0.0 }).collect();
+    let cut = ranked
+        .get(ranked.len().saturating_sub(1) / 2)
+        .copied()
+        .unwrap_or(f64::NEG_INFINITY);
+    let bulk = map
+        .particles
+        .iter()
+        .filter(|p| p.log_likelihood >= cut)
+        .count()
+        .max(1) as f64;
+    let shares: Vec<f64> = map
+        .particles
+        .iter()
+        .map(|p| {
+            if p.log_likelihood >= cut {
+                1.0 / bulk
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let mut world_mean = vec![[0.0f64; 3]; n];
     let mut cloud_mean = vec![[0.0f64; 2]; n];
     let mut cloud_square = vec![[0.0f64; 2]; n];
@@ -157,7 +202,8 @@ pub fn estimate(graphs: &[GraphBelief], model: &Model, map_mass: f64, pose_std: 
     let objects: Vec<ObjectEstimate> = (0..n)
         .map(|i| {
             let [mx, my] = cloud_mean[i];
-            let variance = (cloud_square[i][0] - mx * mx).max(0.0) + (cloud_square[i][1] - my * my).max(0.0);
+            let variance =
+                (cloud_square[i][0] - mx * mx).max(0.0) + (cloud_square[i][1] - my * my).max(0.0);
             let (parent, relation) = match map.structure.parents[i] {
                 Parent::Absent => (None, None),
                 Parent::Table => (Some("table".to_string()), Some(Relation::On)),

@@ -36,7 +36,9 @@ pub fn known_objects(scene: &SceneGraph) -> Vec<KnownObject> {
     scene
         .objects()
         .filter_map(|id| {
-            let NodeKind::Object { geometry, .. } = &scene.node(id).kind else { return None };
+            let NodeKind::Object { geometry, .. } = &scene.node(id).kind else {
+                return None;
+            };
             let held_by = match scene.parent(id) {
                 Some((parent, Relation::Has)) => Some(scene.name(parent).to_string()),
                 _ => None,
@@ -58,12 +60,25 @@ pub fn structure_of(scene: &SceneGraph, objects: &[KnownObject], robots: &[Strin
         parents: objects
             .iter()
             .map(|object| {
-                let Some(id) = scene.find(&object.name) else { return Parent::Absent };
+                let Some(id) = scene.find(&object.name) else {
+                    return Parent::Absent;
+                };
                 match scene.parent(id) {
-                    Some((parent, relation)) if parent == scene.table() && relation == Relation::On => Parent::Table,
-                    Some((parent, Relation::On)) => index(scene.name(parent)).map_or(Parent::Absent, Parent::On),
-                    Some((parent, Relation::In)) => index(scene.name(parent)).map_or(Parent::Absent, Parent::In),
-                    Some((parent, Relation::Has)) => robots.iter().position(|r| r == scene.name(parent)).map_or(Parent::Absent, Parent::Held),
+                    Some((parent, relation))
+                        if parent == scene.table() && relation == Relation::On =>
+                    {
+                        Parent::Table
+                    }
+                    Some((parent, Relation::On)) => {
+                        index(scene.name(parent)).map_or(Parent::Absent, Parent::On)
+                    }
+                    Some((parent, Relation::In)) => {
+                        index(scene.name(parent)).map_or(Parent::Absent, Parent::In)
+                    }
+                    Some((parent, Relation::Has)) => robots
+                        .iter()
+                        .position(|r| r == scene.name(parent))
+                        .map_or(Parent::Absent, Parent::Held),
                     None => Parent::Absent,
                 }
             })
@@ -73,18 +88,40 @@ pub fn structure_of(scene: &SceneGraph, objects: &[KnownObject], robots: &[Strin
 
 /// Simulates an observation of `truth` through `sensor` (noise drawn from `seed`), estimates
 /// the scene with `config`, and scores the estimate.
-pub fn trial(truth: &SceneGraph, database: &GeometryDb, camera: &Camera, sensor: &KinectNoise, config: &FilterConfig, seed: u64) -> Result<Trial, ModelError> {
-    let table = truth.geometry_name(truth.table()).unwrap_or("table-top").to_string();
-    let full = Renderer::new(*camera, database, &table).map_err(|_| ModelError::UnknownTable(table.clone()))?;
+pub fn trial(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    config: &FilterConfig,
+    seed: u64,
+) -> Result<Trial, ModelError> {
+    let table = truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string();
+    let full = Renderer::new(*camera, database, &table)
+        .map_err(|_| ModelError::UnknownTable(table.clone()))?;
     let observation = sensor
         .apply(&full.render_scene(truth, database), camera, seed)
         .downsampled(config.downsample);
-    let working = Renderer::new(camera.downsampled(config.downsample), database, &table).map_err(|_| ModelError::UnknownTable(table.clone()))?;
+    let working = Renderer::new(camera.downsampled(config.downsample), database, &table)
+        .map_err(|_| ModelError::UnknownTable(table.clone()))?;
     let objects = known_objects(truth);
     let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();
-    let model = Model::new(objects.clone(), robots.clone(), database, &table, working, config.validity)?;
+    let model = Model::new(
+        objects.clone(),
+        robots.clone(),
+        database,
+        &table,
+        working,
+        config.validity,
+    )?;
     let start = Instant::now();
-    let config = FilterConfig { seed, ..config.clone() };
+    let config = FilterConfig {
+        seed,
+        ..config.clone()
+    };
     let mut belief = Belief::new(model, config, observation).map_err(|_| ModelError::NoObjects)?;
     let estimate = belief.run(|_| {});
     let seconds = start.elapsed().as_secs_f64();
@@ -106,7 +143,9 @@ pub fn trial(truth: &SceneGraph, database: &GeometryDb, camera: &Camera, sensor:
             .objects
             .iter()
             .zip(&estimate.structure.parents)
-            .map(|(o, p)| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)).then_some(o.world))
+            .map(|(o, p)| {
+                matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)).then_some(o.world)
+            })
             .collect();
         median_matched_error(&objects, &truth_world, &estimated)
     });
@@ -122,19 +161,31 @@ pub fn trial(truth: &SceneGraph, database: &GeometryDb, camera: &Camera, sensor:
 
 /// The median per-object error under the matching of same-geometry objects (by permutation
 /// within each geometry; scenes are small) that minimizes the total error.
-fn median_matched_error(objects: &[KnownObject], truth: &[Option<[f64; 3]>], estimated: &[Option<[f64; 3]>]) -> f64 {
-    let distance = |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+fn median_matched_error(
+    objects: &[KnownObject],
+    truth: &[Option<[f64; 3]>],
+    estimated: &[Option<[f64; 3]>],
+) -> f64 {
+    let distance = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
     let mut errors = Vec::new();
     let mut geometries: Vec<&str> = objects.iter().map(|o| o.geometry.as_str()).collect();
     geometries.sort();
     geometries.dedup();
     for geometry in geometries {
-        let members: Vec<usize> = (0..objects.len()).filter(|i| objects[*i].geometry == geometry).collect();
+        let members: Vec<usize> = (0..objects.len())
+            .filter(|i| objects[*i].geometry == geometry)
+            .collect();
         let truths: Vec<[f64; 3]> = members.iter().filter_map(|i| truth[*i]).collect();
         let guesses: Vec<[f64; 3]> = members.iter().filter_map(|i| estimated[*i]).collect();
         let mut best: Option<(f64, Vec<f64>)> = None;
         permutations(guesses.len(), &mut |order| {
-            let pairs: Vec<f64> = truths.iter().zip(order).map(|(t, g)| distance(*t, guesses[*g])).collect();
+            let pairs: Vec<f64> = truths
+                .iter()
+                .zip(order)
+                .map(|(t, g)| distance(*t, guesses[*g]))
+                .collect();
             let total: f64 = pairs.iter().sum();
             if best.as_ref().is_none_or(|(b, _)| total < *b) {
                 best = Some((total, pairs));

@@ -72,7 +72,9 @@ impl KnownObject {
             }
         };
         let valid = name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            && name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
         if !valid {
             return Err(format!("`{name}` is not a PDDL object name"));
         }
@@ -119,9 +121,9 @@ impl Structure {
         let mut next = 0;
         while next < order.len() {
             let parent = order[next];
-            order.extend((0..self.parents.len()).filter(|i| {
-                matches!(self.parents[*i], Parent::On(p) | Parent::In(p) if p == parent)
-            }));
+            order.extend((0..self.parents.len()).filter(
+                |i| matches!(self.parents[*i], Parent::On(p) | Parent::In(p) if p == parent),
+            ));
             next += 1;
         }
         order
@@ -129,13 +131,18 @@ impl Structure {
 
     /// Whether every present object reaches the table or a hand (no cycle).
     pub fn is_tree(&self) -> bool {
-        let present = self.parents.iter().filter(|p| **p != Parent::Absent).count();
+        let present = self
+            .parents
+            .iter()
+            .filter(|p| **p != Parent::Absent)
+            .count();
         self.order().len() == present
     }
 
     /// The objects resting on or in object `i`.
     pub fn children(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
-        (0..self.parents.len()).filter(move |c| matches!(self.parents[*c], Parent::On(p) | Parent::In(p) if p == i))
+        (0..self.parents.len())
+            .filter(move |c| matches!(self.parents[*c], Parent::On(p) | Parent::In(p) if p == i))
     }
 
     /// The class key: the structure with objects of identical geometry made interchangeable.
@@ -145,7 +152,11 @@ impl Structure {
             let mut children: Vec<String> = structure
                 .children(i)
                 .map(|c| {
-                    let relation = if matches!(structure.parents[c], Parent::In(_)) { "in" } else { "on" };
+                    let relation = if matches!(structure.parents[c], Parent::In(_)) {
+                        "in"
+                    } else {
+                        "on"
+                    };
                     format!("{relation} {}", node(structure, objects, c))
                 })
                 .collect();
@@ -172,7 +183,9 @@ impl Structure {
     pub fn is_plausible(&self, objects: &[KnownObject], database: &GeometryDb) -> bool {
         let geometry = |i: usize| database.get(&objects[i].geometry);
         for (i, parent) in self.parents.iter().enumerate() {
-            let Some(child) = geometry(i) else { return false };
+            let Some(child) = geometry(i) else {
+                return false;
+            };
             match *parent {
                 Parent::On(p) => {
                     if p == i || geometry(p).is_none_or(|g| g.top.is_none()) {
@@ -180,7 +193,9 @@ impl Structure {
                     }
                 }
                 Parent::In(p) => {
-                    let Some(container) = geometry(p).filter(|g| g.is_container()) else { return false };
+                    let Some(container) = geometry(p).filter(|g| g.is_container()) else {
+                        return false;
+                    };
                     if p == i || !fits_inside(child, container) {
                         return false;
                     }
@@ -189,11 +204,19 @@ impl Structure {
             }
         }
         for p in 0..self.parents.len() {
-            let Some(parent) = geometry(p) else { return false };
+            let Some(parent) = geometry(p) else {
+                return false;
+            };
             let children: Vec<usize> = self.children(p).collect();
             if children.len() > 1 {
-                let Some(surface) = parent.top.or(parent.cavity) else { return false };
-                let used: f64 = children.iter().filter_map(|c| geometry(*c)).map(|g| g.footprint.area()).sum();
+                let Some(surface) = parent.top.or(parent.cavity) else {
+                    return false;
+                };
+                let used: f64 = children
+                    .iter()
+                    .filter_map(|c| geometry(*c))
+                    .map(|g| g.footprint.area())
+                    .sum();
                 if used > surface.area.area() {
                     return false;
                 }
@@ -205,7 +228,9 @@ impl Structure {
 
 /// Whether a child's footprint fits a container's floor, axis-aligned or turned a quarter.
 fn fits_inside(child: &Geometry, container: &Geometry) -> bool {
-    let Some(floor) = container.cavity else { return false };
+    let Some(floor) = container.cavity else {
+        return false;
+    };
     let (c, f) = (child.footprint.half, floor.area.half);
     (c.x <= f.x && c.y <= f.y) || (c.y <= f.x && c.x <= f.y)
 }
@@ -231,7 +256,9 @@ pub fn enumerate(
             if i == j || other.held_by.is_some() {
                 continue;
             }
-            let Some(geometry) = database.get(&other.geometry) else { continue };
+            let Some(geometry) = database.get(&other.geometry) else {
+                continue;
+            };
             if geometry.top.is_some() {
                 here.push(Parent::On(j));
             }
@@ -314,12 +341,21 @@ pub fn propose(
                 next.parents[i] = if j == i {
                     Parent::Table
                 } else {
-                    let container = database.get(&objects[j].geometry).is_some_and(|g| g.is_container());
-                    if container { Parent::In(j) } else { Parent::On(j) }
+                    let container = database
+                        .get(&objects[j].geometry)
+                        .is_some_and(|g| g.is_container());
+                    if container {
+                        Parent::In(j)
+                    } else {
+                        Parent::On(j)
+                    }
                 };
             }
             1 => {
-                let (a, b) = (free[rng.random_range(0..free.len())], free[rng.random_range(0..free.len())]);
+                let (a, b) = (
+                    free[rng.random_range(0..free.len())],
+                    free[rng.random_range(0..free.len())],
+                );
                 if objects[a].geometry == objects[b].geometry {
                     continue;
                 }
@@ -337,7 +373,11 @@ pub fn propose(
                 }
             }
             _ => {
-                let optional: Vec<usize> = free.iter().copied().filter(|i| objects[*i].optional).collect();
+                let optional: Vec<usize> = free
+                    .iter()
+                    .copied()
+                    .filter(|i| objects[*i].optional)
+                    .collect();
                 if optional.is_empty() {
                     continue;
                 }
@@ -365,14 +405,24 @@ mod tests {
     use super::*;
 
     fn known(name: &str, geometry: &str, optional: bool) -> KnownObject {
-        KnownObject { name: name.into(), geometry: geometry.into(), optional, held_by: None }
+        KnownObject {
+            name: name.into(),
+            geometry: geometry.into(),
+            optional,
+            held_by: None,
+        }
     }
 
     #[test]
     fn three_objects_make_the_labelled_forests_merged_by_identical_blocks() {
         let database = GeometryDb::bundled();
-        let objects = [known("block1", "block-6cm", false), known("block2", "block-6cm", false), known("colgate", "colgate-box", false)];
-        let classes = enumerate(&objects, &["pr2".into()], &database, 10_000).expect("within budget");
+        let objects = [
+            known("block1", "block-6cm", false),
+            known("block2", "block-6cm", false),
+            known("colgate", "colgate-box", false),
+        ];
+        let classes =
+            enumerate(&objects, &["pr2".into()], &database, 10_000).expect("within budget");
         // Rooted forests on 3 labelled nodes: 16. A block's 36 cm² top cannot take the other
         // block and the colgate at once (2 forests); the colgate's 85.5 cm² takes both blocks.
         let labelled: usize = classes.iter().map(|(_, count)| count).sum();
@@ -387,11 +437,20 @@ mod tests {
     #[test]
     fn optional_objects_may_be_absent_and_containers_take_what_fits() {
         let database = GeometryDb::bundled();
-        let objects = [known("block1", "block-6cm", false), known("bowl", "bowl-16cm", true)];
+        let objects = [
+            known("block1", "block-6cm", false),
+            known("bowl", "bowl-16cm", true),
+        ];
         let classes = enumerate(&objects, &["pr2".into()], &database, 100).expect("within budget");
         let keys: Vec<String> = classes.iter().map(|(s, _)| s.class_key(&objects)).collect();
-        assert!(keys.iter().any(|k| k.contains("bowl-16cm[in block-6cm[]]")), "{keys:?}");
-        assert!(keys.iter().any(|k| k.ends_with("absent: bowl-16cm")), "{keys:?}");
+        assert!(
+            keys.iter().any(|k| k.contains("bowl-16cm[in block-6cm[]]")),
+            "{keys:?}"
+        );
+        assert!(
+            keys.iter().any(|k| k.ends_with("absent: bowl-16cm")),
+            "{keys:?}"
+        );
         // Nothing rests on a bowl's rim, and a bowl does not fit in a block.
         assert!(!keys.iter().any(|k| k.contains("bowl-16cm[on")), "{keys:?}");
     }

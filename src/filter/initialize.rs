@@ -10,9 +10,10 @@ use nalgebra::{Isometry3, Point3};
 use rand::{Rng, RngExt};
 
 /// Readings above the table plane, in the world frame: what the data-driven start samples.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct ObservedPoints {
     points: Vec<Point3<f64>>,
+    image: DepthImage,
 }
 
 impl ObservedPoints {
@@ -24,7 +25,27 @@ impl ObservedPoints {
             .into_iter()
             .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
             .collect();
-        ObservedPoints { points }
+        ObservedPoints {
+            points,
+            image: observation.clone(),
+        }
+    }
+
+    /// Whether an object whose top centre is at `top` agrees with the observation: the reading
+    /// at its pixel is its top (seen) or something nearer (hidden behind it); readings farther
+    /// than its top, where it would have been seen, refute it.
+    fn consistent(&self, top: &Point3<f64>, camera: &crate::sensor::Camera) -> bool {
+        let Some((u, v, depth)) = camera.project(top) else {
+            return false;
+        };
+        let (u, v) = (u.round(), v.round());
+        if u < 0.0 || v < 0.0 {
+            return false;
+        }
+        match self.image.get(u as u32, v as u32) {
+            Some(observed) => (observed as f64) < depth + 0.015,
+            None => true,
+        }
     }
 
     /// How many there are.
@@ -46,7 +67,11 @@ impl ObservedPoints {
                 return Some(p);
             }
         }
-        let matching: Vec<&Point3<f64>> = self.points.iter().filter(|p| (p.z - z).abs() < tolerance).collect();
+        let matching: Vec<&Point3<f64>> = self
+            .points
+            .iter()
+            .filter(|p| (p.z - z).abs() < tolerance)
+            .collect();
         (!matching.is_empty()).then(|| *matching[rng.random_range(0..matching.len())])
     }
 }
@@ -70,7 +95,16 @@ pub fn initial_particles(
             let mut poses = vec![Pose2::default(); n];
             for _attempt in 0..20 {
                 for &i in &order {
-                    poses[i] = sample_pose(structure, model, i, &poses, initialization, estimate_yaw, points, rng);
+                    poses[i] = sample_pose(
+                        structure,
+                        model,
+                        i,
+                        &poses,
+                        initialization,
+                        estimate_yaw,
+                        points,
+                        rng,
+                    );
                 }
                 model.world_poses(structure, &poses, &mut world);
                 if !model.collides(&world) {
@@ -92,7 +126,9 @@ fn tops_above_base(structure: &Structure, model: &Model, i: usize) -> Vec<f64> {
     let mut stack = vec![(i, 0.0)];
     while let Some((node, base)) = stack.pop() {
         for child in structure.children(node) {
-            let Some(surface) = model.support(structure.parents[child]) else { continue };
+            let Some(surface) = model.support(structure.parents[child]) else {
+                continue;
+            };
             let child_base = base + surface.z;
             tops.push(child_base + model.geometries[child].size.z);
             stack.push((child, child_base));
@@ -117,7 +153,16 @@ pub fn redraw_object(
     let before = particle.poses[i];
     let mut world = Vec::with_capacity(particle.poses.len());
     for _ in 0..10 {
-        particle.poses[i] = sample_pose(structure, model, i, &particle.poses, initialization, estimate_yaw, points, rng);
+        particle.poses[i] = sample_pose(
+            structure,
+            model,
+            i,
+            &particle.poses,
+            initialization,
+            estimate_yaw,
+            points,
+            rng,
+        );
         model.world_poses(structure, &particle.poses, &mut world);
         if !model.collides(&world) {
             return;
@@ -155,9 +200,15 @@ fn sample_pose<R: Rng>(
         Parent::On(p) | Parent::In(p) => world[p],
         _ => None,
     };
-    let origin = if parent == Parent::Table { surface.area.centre } else { nalgebra::Point2::origin() };
+    let origin = if parent == Parent::Table {
+        surface.area.centre
+    } else {
+        nalgebra::Point2::origin()
+    };
     let half = match parent {
-        Parent::Table | Parent::In(_) => (surface.area.half - rotated_half(&model.geometries[i].footprint, yaw)).map(|h| h.max(0.0)),
+        Parent::Table | Parent::In(_) => (surface.area.half
+            - rotated_half(&model.geometries[i].footprint, yaw))
+        .map(|h| h.max(0.0)),
         _ => surface.area.half,
     };
     let uniform = |rng: &mut R, pose: &mut Pose2| {
@@ -165,14 +216,41 @@ fn sample_pose<R: Rng>(
         pose.y = origin.y + rng.random_range(-half.y..=half.y);
     };
     match (initialization, base) {
-        (Initialization::DataDriven, Some(base)) if !points.is_empty() => {
-            let support_origin = if parent == Parent::Table { nalgebra::Point2::origin() } else { surface.area.centre };
+        // A quarter of data-driven draws are uniform where the object would be seen at its top
+        // or hidden behind something: readings show where objects are, but not where hidden
+        // ones are.
+        (Initialization::DataDriven, Some(base)) if rng.random_bool(0.25) || points.is_empty() => {
+            let support_origin = if parent == Parent::Table {
+                nalgebra::Point2::origin()
+            } else {
+                surface.area.centre
+            };
+            let frame = base * Pose2::default().on_support(support_origin, surface.z);
+            let camera = model.renderer.camera();
+            for _ in 0..50 {
+                uniform(rng, &mut pose);
+                let top = frame * Point3::new(pose.x, pose.y, model.geometries[i].size.z);
+                if points.consistent(&top, camera) {
+                    break;
+                }
+            }
+        }
+        (Initialization::DataDriven, Some(base)) => {
+            let support_origin = if parent == Parent::Table {
+                nalgebra::Point2::origin()
+            } else {
+                surface.area.centre
+            };
             let frame = base * Pose2::default().on_support(support_origin, surface.z);
             // Readings of the object's own top, or — when that is hidden, as under a stack —
             // of the top of something resting on it, which lies over its support.
             let tops = tops_above_base(structure, model, i);
             let base_z = frame.translation.vector.z;
-            let first = if tops.len() > 1 && rng.random_bool(0.5) { rng.random_range(1..tops.len()) } else { 0 };
+            let first = if tops.len() > 1 && rng.random_bool(0.5) {
+                rng.random_range(1..tops.len())
+            } else {
+                0
+            };
             let found = std::iter::once(first)
                 .chain(0..tops.len())
                 .find_map(|k| points.near_height(base_z + tops[k], 0.012, rng));
@@ -200,9 +278,14 @@ fn sample_pose<R: Rng>(
         // Keep objects on the part of the table the camera sees.
         let camera = model.renderer.camera();
         for _ in 0..20 {
-            let seen = camera.project(&Point3::new(pose.x, pose.y, 0.0)).is_some_and(|(u, v, _)| {
-                u >= 0.0 && v >= 0.0 && u < camera.intrinsics.width as f64 && v < camera.intrinsics.height as f64
-            });
+            let seen = camera
+                .project(&Point3::new(pose.x, pose.y, 0.0))
+                .is_some_and(|(u, v, _)| {
+                    u >= 0.0
+                        && v >= 0.0
+                        && u < camera.intrinsics.width as f64
+                        && v < camera.intrinsics.height as f64
+                });
             if seen {
                 break;
             }

@@ -11,8 +11,8 @@
 
 mod belief;
 pub mod diffuse;
-pub mod evaluation;
 pub mod estimate;
+pub mod evaluation;
 pub mod hypotheses;
 pub mod initialize;
 pub mod likelihood;

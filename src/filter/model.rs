@@ -52,9 +52,11 @@ pub struct FilterConfig {
     pub injection: f64,
     /// The injected share shrinks by this factor each iteration.
     pub injection_decay: f64,
-    /// Resampling weights within a graph are likelihoods raised to 1 / temperature: a depth
-    /// image's many pixels make one measurement's weights nearly degenerate, and tempering keeps
-    /// the cloud's diversity while it converges. The graph posterior is not tempered.
+    /// Log-likelihoods are divided by this, for the weights within a graph and for the graph
+    /// posterior: the per-pixel model treats pixels as independent, but what the model gets
+    /// wrong (mesh detail, pose steps, the median of downsampling) is spatially correlated, so
+    /// a patch of about this many pixels carries one pixel's worth of evidence. It also keeps a
+    /// cloud's diversity while it converges.
     pub temperature: f64,
     /// Whether yaw is estimated (else objects keep yaw 0, as in the paper).
     pub estimate_yaw: bool,
@@ -166,7 +168,9 @@ impl Model {
         if objects.is_empty() {
             return Err(ModelError::NoObjects);
         }
-        let table_geometry = database.get(table).ok_or_else(|| ModelError::UnknownTable(table.to_string()))?;
+        let table_geometry = database
+            .get(table)
+            .ok_or_else(|| ModelError::UnknownTable(table.to_string()))?;
         let mut geometries = Vec::new();
         let mut meshes = Vec::new();
         for (index, object) in objects.iter().enumerate() {
@@ -204,7 +208,10 @@ impl Model {
     /// The surface object `i`'s children rest on for a parent link, in the parent's frame.
     pub fn support(&self, parent: Parent) -> Option<SupportSurface> {
         match parent {
-            Parent::Table => Some(SupportSurface { area: self.table, z: 0.0 }),
+            Parent::Table => Some(SupportSurface {
+                area: self.table,
+                z: 0.0,
+            }),
             Parent::On(p) => self.geometries[p].top,
             Parent::In(p) => self.geometries[p].cavity,
             _ => None,
@@ -214,7 +221,12 @@ impl Model {
     /// The world pose of every object of a structure under `poses` (`None` for absent and
     /// held objects): the chain of support frames, as [`crate::scene::SceneGraph::world_pose`]
     /// computes it.
-    pub fn world_poses(&self, structure: &Structure, poses: &[Pose2], out: &mut Vec<Option<Isometry3<f64>>>) {
+    pub fn world_poses(
+        &self,
+        structure: &Structure,
+        poses: &[Pose2],
+        out: &mut Vec<Option<Isometry3<f64>>>,
+    ) {
         out.clear();
         out.resize(self.objects.len(), None);
         for i in structure.order() {
@@ -227,8 +239,14 @@ impl Model {
                 },
                 _ => continue,
             };
-            let Some(surface) = self.support(parent) else { continue };
-            let origin = if parent == Parent::Table { Point2::origin() } else { surface.area.centre };
+            let Some(surface) = self.support(parent) else {
+                continue;
+            };
+            let origin = if parent == Parent::Table {
+                Point2::origin()
+            } else {
+                surface.area.centre
+            };
             out[i] = Some(base * poses[i].on_support(origin, surface.z));
         }
     }
@@ -254,7 +272,13 @@ impl Model {
                 if (pose_a.translation.vector - pose_b.translation.vector).norm() > reach {
                     continue;
                 }
-                if collision::penetration(&pose_a, &self.geometries[a], &pose_b, &self.geometries[b]) > self.validity.penetration_tolerance {
+                if collision::penetration(
+                    &pose_a,
+                    &self.geometries[a],
+                    &pose_b,
+                    &self.geometries[b],
+                ) > self.validity.penetration_tolerance
+                {
                     return true;
                 }
             }
@@ -265,13 +289,19 @@ impl Model {
     /// Keeps a pose on its support: the centre over the parent's surface (objects on the
     /// table: the footprint on the table; in a container: the footprint inside its walls).
     pub fn clamp(&self, i: usize, parent: Parent, pose: &mut Pose2) {
-        let Some(surface) = self.support(parent) else { return };
+        let Some(surface) = self.support(parent) else {
+            return;
+        };
         let margin = match parent {
             Parent::On(_) => Vector2::zeros(),
             _ => rotated_half(&self.geometries[i].footprint, pose.yaw),
         };
         let half = (surface.area.half - margin).map(|h| h.max(0.0));
-        let centre = if parent == Parent::Table { surface.area.centre } else { Point2::origin() };
+        let centre = if parent == Parent::Table {
+            surface.area.centre
+        } else {
+            Point2::origin()
+        };
         pose.x = pose.x.clamp(centre.x - half.x, centre.x + half.x);
         pose.y = pose.y.clamp(centre.y - half.y, centre.y + half.y);
     }

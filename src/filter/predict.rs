@@ -53,11 +53,19 @@ pub fn predict_structure(structure: &Structure, action: &Action) -> Structure {
         Action::Pick { robot, object } => {
             let old = next.parents[object];
             for child in structure.children(object).collect::<Vec<_>>() {
-                next.parents[child] = if old == Parent::Absent { Parent::Table } else { old };
+                next.parents[child] = if old == Parent::Absent {
+                    Parent::Table
+                } else {
+                    old
+                };
             }
             next.parents[object] = Parent::Held(robot);
         }
-        Action::Place { object, destination, .. } => {
+        Action::Place {
+            object,
+            destination,
+            ..
+        } => {
             next.parents[object] = match destination {
                 Destination::Table { .. } => Parent::Table,
                 Destination::On(target) => Parent::On(target),
@@ -70,7 +78,15 @@ pub fn predict_structure(structure: &Structure, action: &Action) -> Structure {
 
 /// The particle after the action: a picked object's pose in the hand is the identity; a placed
 /// one lands at its destination with N(0, spread²) in x and y.
-pub fn predict_particle(particle: &mut Particle, before: &Structure, after: &Structure, action: &Action, model: &Model, spread: f64, rng: &mut impl Rng) {
+pub fn predict_particle(
+    particle: &mut Particle,
+    before: &Structure,
+    after: &Structure,
+    action: &Action,
+    model: &Model,
+    spread: f64,
+    rng: &mut impl Rng,
+) {
     match *action {
         Action::Pick { object, .. } => {
             for child in before.children(object) {
@@ -78,7 +94,11 @@ pub fn predict_particle(particle: &mut Particle, before: &Structure, after: &Str
             }
             particle.poses[object] = Pose2::default();
         }
-        Action::Place { object, destination, .. } => {
+        Action::Place {
+            object,
+            destination,
+            ..
+        } => {
             let (x, y) = match destination {
                 Destination::Table { x, y } => (x, y),
                 _ => (0.0, 0.0),

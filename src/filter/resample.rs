@@ -6,7 +6,10 @@ use rand::{Rng, RngExt};
 /// Normalized weights from log-weights (the largest becomes the reference, so nothing
 /// underflows to all zeros); all equal when every log-weight is −∞.
 pub fn normalized(log_weights: &[f64]) -> Vec<f64> {
-    let max = log_weights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let max = log_weights
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
     if max == f64::NEG_INFINITY {
         return vec![1.0 / log_weights.len().max(1) as f64; log_weights.len()];
     }
@@ -17,7 +20,11 @@ pub fn normalized(log_weights: &[f64]) -> Vec<f64> {
 
 /// 1 / Σ w² of normalized weights: how many particles the weights are worth.
 pub fn effective_sample_size(weights: &[f64]) -> f64 {
-    1.0 / weights.iter().map(|w| w * w).sum::<f64>().max(f64::MIN_POSITIVE)
+    1.0 / weights
+        .iter()
+        .map(|w| w * w)
+        .sum::<f64>()
+        .max(f64::MIN_POSITIVE)
 }
 
 /// Systematic resampling: `count` indices drawn with one uniform offset, so each particle is
@@ -61,7 +68,9 @@ pub fn allocate(masses: &[f64], total: usize, floor: usize) -> Vec<usize> {
     let shares: Vec<f64> = masses.iter().map(|m| m / sum * spare as f64).collect();
     let mut counts: Vec<usize> = shares.iter().map(|s| floor + s.floor() as usize).collect();
     let mut order: Vec<usize> = (0..graphs).collect();
-    order.sort_by(|a, b| (shares[*b] - shares[*b].floor()).total_cmp(&(shares[*a] - shares[*a].floor())));
+    order.sort_by(|a, b| {
+        (shares[*b] - shares[*b].floor()).total_cmp(&(shares[*a] - shares[*a].floor()))
+    });
     let mut missing = total - counts.iter().sum::<usize>();
     for index in order.into_iter().cycle() {
         if missing == 0 {
@@ -83,7 +92,10 @@ mod tests {
         assert_eq!(counts.iter().sum::<usize>(), 300);
         assert!(counts[1] >= 10 && counts[2] >= 10);
         assert!(counts[0] > 270);
-        assert_eq!(normalized(&[f64::NEG_INFINITY, f64::NEG_INFINITY]), vec![0.5, 0.5]);
+        assert_eq!(
+            normalized(&[f64::NEG_INFINITY, f64::NEG_INFINITY]),
+            vec![0.5, 0.5]
+        );
         let w = normalized(&[-1000.0, -1000.0 - 2f64.ln()]);
         assert!((w[0] - 2.0 / 3.0).abs() < 1e-12);
         assert!((effective_sample_size(&[0.25; 4]) - 4.0).abs() < 1e-12);

@@ -8,5 +8,5 @@ mod tree;
 
 pub use dot::scene_dot;
 pub use plot::{convergence_plot, residual_png, PlotError};
-pub use tree::scene_tree;
 pub use scene::{ObjectReport, SceneReport, WorldPose};
+pub use tree::scene_tree;

@@ -34,7 +34,11 @@ pub enum PlotError {
 
 /// Writes a 720 × 400 PNG: MAP probability (left axis) and the largest object spread in
 /// millimetres (right axis) per iteration.
-pub fn convergence_plot(path: &Path, probability: &[f64], spread_mm: &[f64]) -> Result<(), PlotError> {
+pub fn convergence_plot(
+    path: &Path,
+    probability: &[f64],
+    spread_mm: &[f64],
+) -> Result<(), PlotError> {
     register_font();
     let (width, height) = (720u32, 400u32);
     let mut buffer = vec![255u8; (width * height * 3) as usize];
@@ -65,12 +69,18 @@ pub fn convergence_plot(path: &Path, probability: &[f64], spread_mm: &[f64]) -> 
             .draw()
             .map_err(|e| draw(&e))?;
         chart
-            .draw_series(LineSeries::new(probability.iter().enumerate().map(|(i, p)| (i as f64, *p)), BLUE.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                probability.iter().enumerate().map(|(i, p)| (i as f64, *p)),
+                BLUE.stroke_width(2),
+            ))
             .map_err(|e| draw(&e))?
             .label("MAP probability")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
         chart
-            .draw_secondary_series(LineSeries::new(spread_mm.iter().enumerate().map(|(i, s)| (i as f64, *s)), RED.stroke_width(2)))
+            .draw_secondary_series(LineSeries::new(
+                spread_mm.iter().enumerate().map(|(i, s)| (i as f64, *s)),
+                RED.stroke_width(2),
+            ))
             .map_err(|e| draw(&e))?
             .label("pose spread")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RED.stroke_width(2)));
@@ -83,7 +93,8 @@ pub fn convergence_plot(path: &Path, probability: &[f64], spread_mm: &[f64]) -> 
             .map_err(|e| draw(&e))?;
         root.present().map_err(|e| draw(&e))?;
     }
-    let image: image::RgbImage = image::ImageBuffer::from_raw(width, height, buffer).ok_or_else(|| PlotError::Draw("buffer size".into()))?;
+    let image: image::RgbImage = image::ImageBuffer::from_raw(width, height, buffer)
+        .ok_or_else(|| PlotError::Draw("buffer size".into()))?;
     image.save(path).map_err(|e| PlotError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -93,7 +104,11 @@ pub fn convergence_plot(path: &Path, probability: &[f64], spread_mm: &[f64]) -> 
 /// Writes the residual between an observed and a rendered depth image for people: black where
 /// they agree, through red to white at 3 cm or more apart; blue where only one has a reading;
 /// grey where neither has.
-pub fn residual_png(path: &Path, observed: &crate::sensor::DepthImage, rendered: &crate::sensor::DepthImage) -> Result<(), PlotError> {
+pub fn residual_png(
+    path: &Path,
+    observed: &crate::sensor::DepthImage,
+    rendered: &crate::sensor::DepthImage,
+) -> Result<(), PlotError> {
     let pixels: Vec<u8> = observed
         .data()
         .iter()
@@ -103,14 +118,19 @@ pub fn residual_png(path: &Path, observed: &crate::sensor::DepthImage, rendered:
                 let t = ((o - r).abs() / 0.03).min(1.0);
                 let red = (t * 2.0).min(1.0);
                 let white = (t * 2.0 - 1.0).max(0.0);
-                [(red * 255.0) as u8, (white * 255.0) as u8, (white * 255.0) as u8]
+                [
+                    (red * 255.0) as u8,
+                    (white * 255.0) as u8,
+                    (white * 255.0) as u8,
+                ]
             }
             (false, false) => [60, 60, 60],
             _ => [40, 80, 220],
         })
         .collect();
-    let image: image::RgbImage = image::ImageBuffer::from_raw(observed.width(), observed.height(), pixels)
-        .ok_or_else(|| PlotError::Draw("image sizes differ".into()))?;
+    let image: image::RgbImage =
+        image::ImageBuffer::from_raw(observed.width(), observed.height(), pixels)
+            .ok_or_else(|| PlotError::Draw("image sizes differ".into()))?;
     image.save(path).map_err(|e| PlotError::Write {
         path: path.display().to_string(),
         message: e.to_string(),

@@ -29,11 +29,21 @@ pub fn scene_tree(scene: &Scene, database: &GeometryDb) -> String {
         if robots == 1 { "" } else { "s" }
     );
     let table = graph.table();
-    let _ = writeln!(out, "{} [{}]", graph.name(table), graph.geometry_name(table).unwrap_or_default());
+    let _ = writeln!(
+        out,
+        "{} [{}]",
+        graph.name(table),
+        graph.geometry_name(table).unwrap_or_default()
+    );
     children(scene, database, table, "", &mut out);
     for robot in graph.robots() {
         let held = graph.children(robot);
-        let _ = writeln!(out, "{} [robot{}]", graph.name(robot), if held.is_empty() { ", hand empty" } else { "" });
+        let _ = writeln!(
+            out,
+            "{} [robot{}]",
+            graph.name(robot),
+            if held.is_empty() { ", hand empty" } else { "" }
+        );
         children(scene, database, robot, "", &mut out);
     }
     out

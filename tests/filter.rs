@@ -1,0 +1,226 @@
+//! The axiomatic particle filter on simulated Kinect observations: the paper's scenes, random
+//! box scenes, the hidden-or-absent ambiguity and its resolution by acting, and bad input.
+//! (The full tables: `cargo run --release --example evaluate_filter`.)
+
+use apf::filter::evaluation::{known_objects, trial};
+use apf::filter::{Action, Belief, FilterConfig, KnownObject, Model};
+use apf::geometry::GeometryDb;
+use apf::render::Renderer;
+use apf::scene::random::RandomScene;
+use apf::scene::{read_scene, Pose2, Relation, SceneGraph};
+use apf::sensor::{Camera, KinectNoise};
+use rand::SeedableRng;
+
+fn problem_scene(name: &str) -> SceneGraph {
+    let path = format!("{}/problems/{name}.pddl", env!("CARGO_MANIFEST_DIR"));
+    let problem = apf::pddl::parse_problem(&std::fs::read_to_string(path).expect("readable"))
+        .expect("parses");
+    read_scene(&problem, &GeometryDb::bundled())
+        .expect("a scene")
+        .graph
+}
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+#[test]
+fn the_papers_scenes_are_estimated_correctly() {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig::default();
+    for name in [
+        "two-blocks-separated",
+        "two-blocks-stacked",
+        "two-blocks-touching",
+        "three-stacked",
+        "cluttered-tower-of-colgate",
+        "block-in-bowl",
+    ] {
+        let truth = problem_scene(name);
+        let trials: Vec<_> = (0..3)
+            .map(|seed| {
+                trial(
+                    &truth,
+                    &database,
+                    &camera,
+                    &KinectNoise::default(),
+                    &config,
+                    seed,
+                )
+                .expect("runs")
+            })
+            .collect();
+        for (seed, t) in trials.iter().enumerate() {
+            assert!(t.correct, "{name}, seed {seed}: wrong MAP graph ({t:?})");
+            assert!(t.converged, "{name}, seed {seed}: did not converge ({t:?})");
+        }
+        let error = median(trials.iter().filter_map(|t| t.position_error).collect());
+        assert!(error <= 0.01, "{name}: median position error {error} m");
+        let iterations = median(trials.iter().map(|t| t.iterations as f64).collect());
+        assert!(iterations <= 10.0, "{name}: median {iterations} iterations");
+    }
+}
+
+#[test]
+fn random_box_scenes_are_mostly_estimated_correctly() {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig::default();
+    let mut correct = 0;
+    let mut total = 0;
+    for objects in [3, 4] {
+        for seed in 0..5 {
+            let truth = RandomScene {
+                objects,
+                geometries: vec!["block-6cm".into(), "colgate-box".into()],
+                random_yaw: false,
+                hold_probability: 0.0,
+                ..RandomScene::default()
+            }
+            .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed));
+            let t = trial(
+                &truth,
+                &database,
+                &camera,
+                &KinectNoise::default(),
+                &config,
+                seed,
+            )
+            .expect("runs");
+            correct += t.correct as usize;
+            total += 1;
+        }
+    }
+    assert!(correct * 10 >= total * 9, "{correct}/{total} correct");
+}
+
+/// A cereal box standing in front of where a block may be: from the head camera, a block
+/// behind it is wholly hidden.
+fn hidden_scene(block_present: bool) -> SceneGraph {
+    let mut scene = SceneGraph::new("table", "table-top");
+    scene.add_robot("pr2").expect("fresh");
+    let table = scene.table();
+    scene
+        .add_object(
+            "cereal",
+            "cereal-box",
+            table,
+            Relation::On,
+            Pose2::new(0.0, 0.0, 0.0),
+        )
+        .expect("fresh");
+    if block_present {
+        scene
+            .add_object(
+                "block1",
+                "block-6cm",
+                table,
+                Relation::On,
+                Pose2::new(0.01, 0.12, 0.0),
+            )
+            .expect("fresh");
+    }
+    scene
+}
+
+#[test]
+fn a_hidden_or_absent_object_keeps_both_readings_until_an_action_reveals_it() {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig {
+        seed: 3,
+        ..FilterConfig::default()
+    };
+    let full = Renderer::new(camera, &database, "table-top").expect("renderer");
+    for block_present in [true, false] {
+        let truth = hidden_scene(block_present);
+        let observe = |scene: &SceneGraph, seed: u64| {
+            KinectNoise::default()
+                .apply(&full.render_scene(scene, &database), &camera, seed)
+                .downsampled(config.downsample)
+        };
+        let objects = vec![
+            KnownObject::from_spec("cereal", &database).expect("known"),
+            KnownObject {
+                optional: true,
+                ..KnownObject::from_spec("block1", &database).expect("known")
+            },
+        ];
+        let working = Renderer::new(
+            camera.downsampled(config.downsample),
+            &database,
+            "table-top",
+        )
+        .expect("renderer");
+        let model = Model::new(
+            objects,
+            vec!["pr2".into()],
+            &database,
+            "table-top",
+            working,
+            config.validity,
+        )
+        .expect("model");
+        let mut belief = Belief::new(model, config.clone(), observe(&truth, 1)).expect("belief");
+        for _ in 0..10 {
+            belief.iterate();
+        }
+        let estimate = belief.estimate();
+        let probability = |class: &str| {
+            estimate
+                .posterior
+                .iter()
+                .find(|g| g.class == class)
+                .map_or(0.0, |g| g.probability)
+        };
+        let hidden = "table: block-6cm[]; table: cereal-box[] | absent: ";
+        let absent = "table: cereal-box[] | absent: block-6cm";
+        assert!(
+            probability(hidden) > 0.05 && probability(absent) > 0.05,
+            "both readings keep real mass: {:?}",
+            estimate.posterior
+        );
+
+        // The robot lifts the cereal box; what was behind it is in view.
+        belief.predict(
+            &Action::Pick {
+                robot: 0,
+                object: 0,
+            },
+            0.0,
+        );
+        let mut after = truth.clone();
+        let cereal = after.find("cereal").expect("named");
+        let robot = after.find("pr2").expect("named");
+        after
+            .move_to(cereal, robot, Relation::Has, Pose2::default())
+            .expect("a move");
+        belief.observe(observe(&after, 2)).expect("same camera");
+        for _ in 0..6 {
+            belief.iterate();
+        }
+        let estimate = belief.estimate();
+        let expected = if block_present {
+            "hand 0: cereal-box[]; table: block-6cm[] | absent: "
+        } else {
+            "hand 0: cereal-box[] | absent: block-6cm"
+        };
+        assert_eq!(estimate.map_class(), expected, "{:?}", estimate.posterior);
+        assert!(estimate.map_probability() > 0.9, "{:?}", estimate.posterior);
+    }
+}
+
+#[test]
+fn known_objects_of_a_scene_are_its_objects() {
+    let scene = problem_scene("block-in-bowl");
+    let objects = known_objects(&scene);
+    assert_eq!(
+        objects
+            .iter()
+            .map(|o| o.geometry.as_str())
+            .collect::<Vec<_>>(),
+        ["block-6cm", "bowl-16cm"]
+    );
+}
