@@ -187,10 +187,8 @@ impl Structure {
                 return false;
             };
             match *parent {
-                Parent::On(p) => {
-                    if p == i || geometry(p).is_none_or(|g| g.top.is_none()) {
-                        return false;
-                    }
+                Parent::On(p) if p == i || geometry(p).is_none_or(|g| g.top.is_none()) => {
+                    return false;
                 }
                 Parent::In(p) => {
                     let Some(container) = geometry(p).filter(|g| g.is_container()) else {

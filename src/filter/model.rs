@@ -264,20 +264,16 @@ impl Model {
 
     /// Whether two placed objects interpenetrate beyond the tolerance.
     pub fn collides(&self, world: &[Option<Isometry3<f64>>]) -> bool {
-        for a in 0..world.len() {
-            let Some(pose_a) = world[a] else { continue };
-            for b in a + 1..world.len() {
-                let Some(pose_b) = world[b] else { continue };
+        for (a, pose_a) in world.iter().enumerate() {
+            let Some(pose_a) = pose_a else { continue };
+            for (b, pose_b) in world.iter().enumerate().skip(a + 1) {
+                let Some(pose_b) = pose_b else { continue };
                 let reach = (self.geometries[a].size.norm() + self.geometries[b].size.norm()) / 2.0;
                 if (pose_a.translation.vector - pose_b.translation.vector).norm() > reach {
                     continue;
                 }
-                if collision::penetration(
-                    &pose_a,
-                    &self.geometries[a],
-                    &pose_b,
-                    &self.geometries[b],
-                ) > self.validity.penetration_tolerance
+                if collision::penetration(pose_a, &self.geometries[a], pose_b, &self.geometries[b])
+                    > self.validity.penetration_tolerance
                 {
                     return true;
                 }

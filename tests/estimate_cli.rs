@@ -1,0 +1,139 @@
+//! `apf estimate`: a rendered observation estimated end to end, its report, its PDDL planned;
+//! bad input refused with exit 31.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apf-estimate-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+fn apf(args: &[&str]) -> (i32, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_apf"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("apf runs");
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+fn observation(problem: &str, name: &str) -> PathBuf {
+    let path = temp(name);
+    let (code, _, stderr) = apf(&[
+        "render",
+        problem,
+        "--noise",
+        "kinect",
+        "--seed",
+        "9",
+        "--out",
+        path.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    path
+}
+
+#[test]
+fn estimates_the_cluttered_tower_and_its_axioms_plan() {
+    let depth = observation("problems/cluttered-tower-of-colgate.pddl", "cluttered.png");
+    let out = temp("report");
+    let (code, stdout, stderr) = apf(&[
+        "estimate",
+        "--depth",
+        depth.to_str().expect("utf-8"),
+        "--objects",
+        "block1,block2,colgate",
+        "--goal",
+        "(and (on colgate block1) (on block2 colgate))",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("converged after"), "{stdout}");
+    assert!(stdout.contains("runner-up hypotheses"), "{stdout}");
+    for file in [
+        "estimate.pddl",
+        "estimate.json",
+        "observed.png",
+        "map.png",
+        "residual.png",
+        "convergence.png",
+        "map.dot",
+    ] {
+        assert!(out.join(file).is_file(), "{file} missing");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("estimate.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(json["converged"], true);
+    assert_eq!(
+        json["posterior"][0]["class"],
+        "table: block-6cm[on block-6cm[]]; table: colgate-box[] | absent: "
+    );
+    assert!(json["iterations"].as_array().is_some_and(|a| a.len() >= 2));
+    // The MAP state goes straight to the planner.
+    let pddl = out.join("estimate.pddl");
+    let (code, plan, stderr) = apf(&[
+        "plan",
+        "domains/tabletop.pddl",
+        pddl.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(plan.contains("; cost = "), "{plan}");
+}
+
+#[test]
+fn bad_input_is_an_input_error() {
+    let depth = observation("problems/two-blocks-stacked.pddl", "stacked.png");
+    let depth = depth.to_str().expect("utf-8");
+    let blank = temp("blank.png");
+    image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(640, 480, |_, _| image::Luma([0]))
+        .save(&blank)
+        .expect("write");
+    let small = temp("small.png");
+    image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(64, 48, |_, _| image::Luma([1200]))
+        .save(&small)
+        .expect("write");
+    let cases: [(Vec<&str>, &str); 5] = [
+        (vec!["estimate", "--depth", depth], "no objects"),
+        (
+            vec!["estimate", "--depth", depth, "--objects", "block1,teapot"],
+            "no geometry is named after `teapot`",
+        ),
+        (
+            vec!["estimate", "--depth", depth, "--objects", "block1:sphere"],
+            "geometry `sphere` is not in the geometry database",
+        ),
+        (
+            vec![
+                "estimate",
+                "--depth",
+                small.to_str().expect("utf-8"),
+                "--objects",
+                "block1",
+            ],
+            "is 64 x 48 pixels",
+        ),
+        (
+            vec![
+                "estimate",
+                "--depth",
+                blank.to_str().expect("utf-8"),
+                "--objects",
+                "block1",
+            ],
+            "has no valid pixel",
+        ),
+    ];
+    for (args, expected) in cases {
+        let (code, _, stderr) = apf(&args);
+        assert_eq!(code, 31, "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+}
