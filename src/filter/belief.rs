@@ -17,7 +17,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// Iterations during which every graph keeps `particles_per_graph` particles.
-const BURN_IN: usize = 3;
+const BURN_IN: usize = 5;
 
 /// What one iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]

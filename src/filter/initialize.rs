@@ -253,7 +253,7 @@ fn sample_pose<R: Rng>(
             };
             let found = std::iter::once(first)
                 .chain(0..tops.len())
-                .find_map(|k| points.near_height(base_z + tops[k], 0.012, rng));
+                .find_map(|k| points.near_height(base_z + tops[k], 0.008, rng));
             let half = rotated_half(&model.geometries[i].footprint, yaw);
             match found {
                 Some(point) => {
