@@ -224,3 +224,57 @@ fn known_objects_of_a_scene_are_its_objects() {
         ["block-6cm", "bowl-16cm"]
     );
 }
+
+#[test]
+fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let truth = RandomScene {
+        objects: 7,
+        geometries: vec!["block-6cm".into(), "colgate-box".into()],
+        random_yaw: false,
+        hold_probability: 0.0,
+        ..RandomScene::default()
+    }
+    .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(4));
+    let config = FilterConfig {
+        particles_per_graph: 20,
+        sampled_graphs: 12,
+        ..FilterConfig::default()
+    };
+    let full = Renderer::new(camera, &database, "table-top").expect("renderer");
+    let observation = KinectNoise::default()
+        .apply(&full.render_scene(&truth, &database), &camera, 4)
+        .downsampled(config.downsample);
+    let working = Renderer::new(
+        camera.downsampled(config.downsample),
+        &database,
+        "table-top",
+    )
+    .expect("renderer");
+    let model = Model::new(
+        known_objects(&truth),
+        vec!["pr2".into()],
+        &database,
+        "table-top",
+        working,
+        config.validity,
+    )
+    .expect("model");
+    let mut belief = Belief::new(model, config, observation).expect("belief");
+    assert!(
+        belief.is_sampled(),
+        "7 objects exceed the enumeration budget"
+    );
+    let first: Vec<String> = belief.graphs().iter().map(|g| g.class.clone()).collect();
+    let estimate = belief.run(|_| {});
+    assert!(
+        belief.history().len() > 12,
+        "sampled graphs run at least 12 iterations"
+    );
+    let last: Vec<String> = belief.graphs().iter().map(|g| g.class.clone()).collect();
+    assert_ne!(first, last, "MCMC replaced weak graphs with proposals");
+    assert!(estimate
+        .structure
+        .is_plausible(&belief.model().objects, &database));
+}

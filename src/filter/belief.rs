@@ -19,6 +19,12 @@ use std::time::Instant;
 /// Iterations during which every graph keeps `particles_per_graph` particles.
 const BURN_IN: usize = 5;
 
+/// Graphs proposed per iteration, at most, when graphs are sampled.
+const MCMC_PROPOSALS: usize = 8;
+
+/// Iterations run at least when graphs are sampled.
+const MCMC_MIN_ITERATIONS: usize = 12;
+
 /// What one iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IterationStats {
@@ -136,7 +142,13 @@ impl Belief {
     /// iteration's statistics. Returns the final estimate.
     pub fn run(&mut self, mut progress: impl FnMut(&IterationStats)) -> Estimate {
         let mut done = 0;
-        while done < self.config.max_iterations && !self.estimate().converged {
+        // Sampled graphs need iterations to explore before a converged cloud means anything.
+        let least = if self.sampled {
+            MCMC_MIN_ITERATIONS.min(self.config.max_iterations)
+        } else {
+            0
+        };
+        while done < self.config.max_iterations && (done < least || !self.estimate().converged) {
             let stats = self.iterate();
             progress(&stats);
             done += 1;
@@ -384,8 +396,8 @@ impl Belief {
         let retire: Vec<usize> = order
             .iter()
             .copied()
-            .take_while(|i| masses[*i] < 1e-3)
-            .take(4)
+            .take_while(|i| masses[*i] < 1e-2)
+            .take(MCMC_PROPOSALS)
             .collect();
         let mut proposals = Vec::new();
         for _ in 0..retire.len() {
