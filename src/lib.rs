@@ -9,9 +9,11 @@
 
 pub use apf_pddl as pddl;
 
+pub mod agent;
 pub mod filter;
 pub mod geometry;
 pub mod render;
 pub mod report;
 pub mod scene;
 pub mod sensor;
+pub mod sim;

@@ -2,7 +2,7 @@
 //! resample and diffuse — until converged; predict applies an action, observe takes a new image.
 
 use super::estimate::{estimate, graph_masses, Estimate};
-use super::hypotheses::{enumerate, flat, propose, Structure};
+use super::hypotheses::{enumerate, flat, propose, Parent, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
 use super::model::{FilterConfig, Model};
@@ -18,6 +18,9 @@ use std::time::Instant;
 
 /// Iterations during which every graph keeps `particles_per_graph` particles.
 const BURN_IN: usize = 5;
+
+/// Iterations run at least after a new observation.
+const AFTER_OBSERVATION: usize = 3;
 
 /// Graphs proposed per iteration, at most, when graphs are sampled.
 const MCMC_PROPOSALS: usize = 8;
@@ -56,6 +59,9 @@ pub struct Belief {
     sampled: bool,
     rng: ChaCha8Rng,
     iteration: usize,
+    /// Iterations `run` does before it trusts the convergence test again (after a new
+    /// observation the old convergence means nothing).
+    pending: usize,
     history: Vec<IterationStats>,
 }
 
@@ -78,6 +84,7 @@ impl Belief {
             graphs: Vec::new(),
             sampled: false,
             iteration: 0,
+            pending: 0,
             history: Vec::new(),
         };
         let start = Instant::now();
@@ -148,6 +155,8 @@ impl Belief {
         } else {
             0
         };
+        let least = least.max(self.pending.min(self.config.max_iterations));
+        self.pending = 0;
         while done < self.config.max_iterations && (done < least || !self.estimate().converged) {
             let stats = self.iterate();
             progress(&stats);
@@ -277,10 +286,115 @@ impl Belief {
             Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
         self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
         self.iteration = 1;
+        self.pending = AFTER_OBSERVATION;
         let start = Instant::now();
+        self.measure();
+        // The world may have changed in ways no action predicts (a failed grasp, an object
+        // that appeared): the less likely half of every graph's particles starts afresh from
+        // what the new image shows, the likelier half carries the prediction on.
+        let (model, config, points) = (&self.model, &self.config, &self.points);
+        let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
+        for (graph, seed) in self.graphs.iter_mut().zip(seeds) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            graph
+                .particles
+                .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+            let keep = graph.particles.len().div_ceil(2);
+            let fresh = initial_particles(
+                &graph.structure,
+                model,
+                graph.particles.len() - keep,
+                config.initialization,
+                config.estimate_yaw,
+                points,
+                &mut rng,
+            );
+            graph.particles.truncate(keep);
+            graph.particles.extend(fresh);
+        }
         self.measure();
         self.record(start, 0.0);
         Ok(())
+    }
+
+    /// Brings the hypotheses in line with proprioception — which object each hand holds
+    /// (`held[i]`: the robot index holding object `i`) — after an action: graphs that disagree
+    /// go, and every plausible graph missing from the belief (an action failed, an object was
+    /// dropped, appeared or moved unseen) enters with fresh particles. Within the enumeration
+    /// budget; sampled beliefs only drop the disagreeing graphs.
+    pub fn refresh(&mut self, held: &[Option<usize>]) {
+        for (object, hand) in self.model.objects.iter_mut().zip(held) {
+            object.held_by = hand.map(|r| self.model.robots[r].clone());
+        }
+        let agrees = |structure: &Structure| {
+            structure
+                .parents
+                .iter()
+                .zip(held)
+                .all(|(parent, hand)| match (parent, hand) {
+                    (Parent::Held(r), Some(h)) => r == h,
+                    (Parent::Held(_), None) | (_, Some(_)) => false,
+                    _ => true,
+                })
+        };
+        self.graphs.retain(|g| agrees(&g.structure));
+        if self.sampled {
+            if self.graphs.is_empty() {
+                let structures = self.sample_structures();
+                for structure in structures {
+                    self.add_graph(structure, self.config.particles_per_graph);
+                }
+            }
+            return;
+        }
+        // New graphs start from the most likely particle of the most likely graph for every
+        // object whose place they share with it, and from the proposal for the rest.
+        let template = self.best_particle();
+        let database = database_of(&self.model);
+        if let Some(classes) = enumerate(
+            &self.model.objects,
+            &self.model.robots,
+            &database,
+            self.config.enumeration_budget,
+        ) {
+            for (structure, _) in classes {
+                let key = structure.class_key(&self.model.objects);
+                if !self.graphs.iter().any(|g| g.class == key) {
+                    self.add_graph(structure.clone(), self.config.particles_per_graph);
+                    if let (Some((from, particle)), Some(graph)) =
+                        (&template, self.graphs.last_mut())
+                    {
+                        for fresh in &mut graph.particles {
+                            for i in 0..structure.parents.len() {
+                                if structure.parents[i] == from.parents[i]
+                                    && matches!(
+                                        from.parents[i],
+                                        Parent::Table | Parent::On(_) | Parent::In(_)
+                                    )
+                                {
+                                    fresh.poses[i] = particle.poses[i];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The most likely graph's structure and its most likely particle.
+    fn best_particle(&self) -> Option<(Structure, Particle)> {
+        let masses = graph_masses(&self.graphs, self.config.temperature);
+        let (index, _) = masses
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))?;
+        let graph = &self.graphs[index];
+        let particle = graph
+            .particles
+            .iter()
+            .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))?;
+        Some((graph.structure.clone(), particle.clone()))
     }
 
     fn add_graph(&mut self, structure: Structure, count: usize) {

@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
 /// The noise model's parameters; [`Default`] is a Kinect v1.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct KinectNoise {
     /// Projector–camera baseline, metres.
     pub baseline: f64,
