@@ -36,7 +36,8 @@ fn main() {
             .expect("a scene")
         })
         .collect();
-    let conditions: [(&str, fn(u64) -> SimConfig); 3] = [
+    type Condition = (&'static str, fn(u64) -> SimConfig);
+    let conditions: [Condition; 3] = [
         ("Kinect noise, no failures", |seed| SimConfig {
             seed,
             ..SimConfig::default()

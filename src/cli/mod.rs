@@ -7,6 +7,7 @@ mod input;
 pub mod memory;
 mod plan;
 mod render;
+mod run;
 mod scene;
 mod validate;
 
@@ -83,6 +84,15 @@ enum Command {
     /// bad input (no objects, unknown geometry, an unreadable or wrong-sized image, no valid
     /// pixel, a bad camera).
     Estimate(estimate::Request),
+    /// Run the closed loop in the simulated world: observe, estimate, plan, act, replan,
+    /// until the goal holds; then check the ground truth.
+    ///
+    /// The world is the problem's scene, seen through the simulated Kinect; its robot executes
+    /// picks and places with placement noise, optional grasp failures and surprises. Exit 0 the
+    /// goal holds in the ground truth, 1 it does not, 2 usage error, 31 bad input.
+    Run(run::Request),
+    /// The cluttered Tower of Colgate, end to end, with a report in `apf-demo/`.
+    Demo(run::DemoRequest),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///
     /// Executes the plan on the problem's initial state with full PDDL semantics (typing,
@@ -129,6 +139,8 @@ pub fn run() -> ExitCode {
         Command::Scene(request) => scene::run(&request),
         Command::Render(request) => render::run(&request),
         Command::Estimate(request) => estimate::run(&request),
+        Command::Run(request) => run::run(&request),
+        Command::Demo(request) => run::demo(&request),
     };
     ExitCode::from(code)
 }

@@ -7,6 +7,6 @@ mod scene;
 mod tree;
 
 pub use dot::scene_dot;
-pub use plot::{convergence_plot, residual_png, PlotError};
+pub use plot::{convergence_plot, height_picture, residual_png, PlotError};
 pub use scene::{ObjectReport, SceneReport, WorldPose};
 pub use tree::scene_tree;

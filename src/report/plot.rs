@@ -136,3 +136,62 @@ pub fn residual_png(
         message: e.to_string(),
     })
 }
+
+/// A picture of the work area for people: the part of a depth image that shows the middle of
+/// the table, each pixel coloured by its height above the table (grey at the table top, blue
+/// through yellow up to 20 cm, black without a reading), enlarged `scale` times.
+pub fn height_picture(
+    image: &crate::sensor::DepthImage,
+    camera: &crate::sensor::Camera,
+    scale: u32,
+) -> image::RgbImage {
+    let (width, height) = (image.width(), image.height());
+    let mut u_range = (width as f64, 0.0f64);
+    let mut v_range = (height as f64, 0.0f64);
+    for x in [-0.3, 0.3] {
+        for y in [-0.2, 0.25] {
+            for z in [0.0, 0.25] {
+                if let Some((u, v, _)) = camera.project(&nalgebra::Point3::new(x, y, z)) {
+                    u_range = (u_range.0.min(u), u_range.1.max(u));
+                    v_range = (v_range.0.min(v), v_range.1.max(v));
+                }
+            }
+        }
+    }
+    let clamp = |value: f64, limit: u32| value.clamp(0.0, limit as f64) as u32;
+    let (u0, u1) = (
+        clamp(u_range.0.floor(), width),
+        clamp(u_range.1.ceil(), width),
+    );
+    let (v0, v1) = (
+        clamp(v_range.0.floor(), height),
+        clamp(v_range.1.ceil(), height),
+    );
+    let (crop_w, crop_h) = (
+        (u1.saturating_sub(u0)).max(1),
+        (v1.saturating_sub(v0)).max(1),
+    );
+    let scale = scale.max(1);
+    image::RgbImage::from_fn(crop_w * scale, crop_h * scale, |x, y| {
+        let (u, v) = (u0 + x / scale, v0 + y / scale);
+        let Some(depth) = image.get(u, v) else {
+            return image::Rgb([0, 0, 0]);
+        };
+        let z = camera.back_project(u as f64, v as f64, depth as f64).z;
+        if z < 0.005 {
+            return image::Rgb([150, 150, 150]);
+        }
+        let t = (z / 0.2).clamp(0.0, 1.0) as f32;
+        let stops = [
+            [40.0, 40.0, 160.0],
+            [30.0, 160.0, 200.0],
+            [60.0, 190.0, 90.0],
+            [250.0, 220.0, 40.0],
+        ];
+        let scaled = t * 3.0;
+        let index = (scaled as usize).min(2);
+        let f = scaled - index as f32;
+        let mix = |c: usize| (stops[index][c] * (1.0 - f) + stops[index + 1][c] * f) as u8;
+        image::Rgb([mix(0), mix(1), mix(2)])
+    })
+}

@@ -250,6 +250,16 @@ impl DepthImage {
     /// Writes a picture for people: depth colour-mapped from near (yellow) to far (blue)
     /// between the image's own nearest and farthest reading, invalid pixels black.
     pub fn write_preview(&self, path: &Path) -> Result<(), DepthError> {
+        self.preview()
+            .save(path)
+            .map_err(|error| DepthError::Write {
+                path: path.display().to_string(),
+                message: error.to_string(),
+            })
+    }
+
+    /// The picture [`DepthImage::write_preview`] writes.
+    pub fn preview(&self) -> ImageBuffer<Rgb<u8>, Vec<u8>> {
         let valid = self.data.iter().copied().filter(|d| *d > 0.0);
         let (near, far) = valid.fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
             (lo.min(d), hi.max(d))
@@ -266,17 +276,9 @@ impl DepthImage {
                 }
             })
             .collect();
-        let buffer: ImageBuffer<Rgb<u8>, Vec<u8>> =
-            ImageBuffer::from_raw(self.width, self.height, pixels).ok_or_else(|| {
-                DepthError::Write {
-                    path: path.display().to_string(),
-                    message: "the buffer does not match the size".into(),
-                }
-            })?;
-        buffer.save(path).map_err(|error| DepthError::Write {
-            path: path.display().to_string(),
-            message: error.to_string(),
-        })
+        // Three bytes a pixel by construction, so the buffer fits.
+        ImageBuffer::from_raw(self.width, self.height, pixels)
+            .unwrap_or_else(|| ImageBuffer::new(self.width, self.height))
     }
 
     /// The image at `factor` times coarser resolution: each block of `factor` × `factor`

@@ -1,0 +1,380 @@
+//! `apf run PROBLEM` and `apf demo`: the closed loop in the simulated world, with a live
+//! display and a report.
+
+use super::exit;
+use super::scene::{load_scene, Loaded, SceneSource};
+use apf::agent::trial::{trial, TrialResult};
+use apf::agent::AgentConfig;
+use apf::geometry::GeometryDb;
+use apf::pddl::parse_problem;
+use apf::report::height_picture;
+use apf::scene::{read_scene, Pose2, Scene, BUNDLED_DOMAIN};
+use apf::sensor::{Camera, DepthImage};
+use apf::sim::{SimConfig, Surprise};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+
+/// The demo's scene: the paper's cluttered Tower of Colgate, to be rebuilt with the toothpaste
+/// box between the blocks.
+const DEMO_PROBLEM: &str = include_str!("../../problems/cluttered-tower-of-colgate.pddl");
+
+/// How the simulated world behaves, shared by `run` and `demo`.
+#[derive(clap::Args)]
+pub struct WorldOptions {
+    /// The camera (default: the bundled Kinect v1 on a PR2's head).
+    #[arg(long, value_name = "FILE")]
+    camera: Option<PathBuf>,
+    /// The seed of the world's noise and failures and of the filter.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Probability that a grasp fails (the object drops to a random free spot).
+    #[arg(long, default_value_t = 0.0, value_name = "P")]
+    failure_rate: f64,
+    /// Standard deviation of where placed objects land, millimetres.
+    #[arg(long, default_value_t = 2.0, value_name = "MM")]
+    placement_noise: f64,
+    /// An object that appears mid-task: NAME:GEOMETRY@X,Y[@STEP] (metres on the table; before
+    /// observation STEP, default 1). Repeatable. The agent knows it may appear.
+    #[arg(long, value_name = "SPEC")]
+    surprise: Vec<String>,
+    /// Actions at most before the agent gives up.
+    #[arg(long, default_value_t = 30)]
+    max_actions: usize,
+}
+
+/// What `apf run` is asked.
+#[derive(clap::Args)]
+pub struct Request {
+    #[command(flatten)]
+    source: SceneSource,
+    #[command(flatten)]
+    world: WorldOptions,
+    /// Write the report here: timeline.json, summary.json, per-step observation and estimate
+    /// PNGs, timeline.png.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// What `apf demo` is asked.
+#[derive(clap::Args)]
+pub struct DemoRequest {
+    #[command(flatten)]
+    world: WorldOptions,
+    /// Where the report goes.
+    #[arg(long, value_name = "DIR", default_value = "apf-demo")]
+    out: PathBuf,
+}
+
+/// Runs `apf run`: 0 the goal holds in the ground truth at the end, 1 it does not, 31 bad input.
+pub fn run(request: &Request) -> u8 {
+    let Loaded {
+        scene,
+        domain,
+        database,
+    } = match load_scene(&request.source) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    execute(
+        &scene,
+        &domain,
+        &database,
+        &request.world,
+        request.out.as_deref(),
+    )
+}
+
+/// Runs `apf demo`: the cluttered Tower of Colgate, end to end, with a report.
+pub fn demo(request: &DemoRequest) -> u8 {
+    let database = GeometryDb::bundled();
+    let (domain, problem) = match (
+        apf::pddl::parse_domain(BUNDLED_DOMAIN),
+        parse_problem(DEMO_PROBLEM),
+    ) {
+        (Ok(domain), Ok(problem)) => (domain, problem),
+        _ => {
+            eprintln!("error: the bundled demo files do not parse");
+            return exit::INPUT_ERROR;
+        }
+    };
+    let scene = match read_scene(&problem, &database) {
+        Ok(scene) => scene,
+        Err(error) => {
+            eprintln!("error: the bundled demo scene: {error}");
+            return exit::INPUT_ERROR;
+        }
+    };
+    println!("apf demo: the cluttered Tower of Colgate (the paper's Fig. 1): a stack of two blocks with the");
+    println!("toothpaste box lying against it. Goal, in the user's order: the toothpaste box between the blocks.");
+    execute(
+        &scene,
+        &domain,
+        &database,
+        &request.world,
+        Some(&request.out),
+    )
+}
+
+fn parse_surprise(spec: &str) -> Result<Surprise, String> {
+    let bad =
+        || format!("--surprise `{spec}`: expected NAME:GEOMETRY@X,Y or NAME:GEOMETRY@X,Y@STEP");
+    let (object, rest) = spec.split_once('@').ok_or_else(bad)?;
+    let (name, geometry) = object.split_once(':').ok_or_else(bad)?;
+    let mut parts = rest.split('@');
+    let (x, y) = parts
+        .next()
+        .and_then(|xy| xy.split_once(','))
+        .ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    );
+    let step = match parts.next() {
+        Some(step) => step.trim().parse().map_err(|_| bad())?,
+        None => 1,
+    };
+    if !(x.is_finite() && y.is_finite()) {
+        return Err(bad());
+    }
+    Ok(Surprise {
+        step,
+        name: name.trim().to_lowercase(),
+        geometry: geometry.trim().to_lowercase(),
+        pose: Pose2::new(x, y, 0.0),
+    })
+}
+
+fn execute(
+    scene: &Scene,
+    domain: &apf::pddl::Domain,
+    database: &GeometryDb,
+    options: &WorldOptions,
+    out: Option<&Path>,
+) -> u8 {
+    let sensible = (0.0..=1.0).contains(&options.failure_rate)
+        && options.placement_noise >= 0.0
+        && options.placement_noise.is_finite();
+    if !sensible {
+        eprintln!("error: --failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres");
+        return exit::USAGE;
+    }
+    let camera = match &options.camera {
+        Some(path) => match Camera::load(path) {
+            Ok(camera) => camera,
+            Err(error) => {
+                eprintln!("error: {error}");
+                return exit::INPUT_ERROR;
+            }
+        },
+        None => Camera::kinect_pr2(),
+    };
+    let mut surprises = Vec::new();
+    for spec in &options.surprise {
+        match parse_surprise(spec) {
+            Ok(surprise) if database.get(&surprise.geometry).is_some() => surprises.push(surprise),
+            Ok(surprise) => {
+                eprintln!(
+                    "error: --surprise: geometry `{}` is not in the geometry database",
+                    surprise.geometry
+                );
+                return exit::INPUT_ERROR;
+            }
+            Err(message) => {
+                eprintln!("error: {message}");
+                return exit::USAGE;
+            }
+        }
+    }
+    let sim = SimConfig {
+        placement_noise: options.placement_noise / 1000.0,
+        failure_rate: options.failure_rate,
+        surprises,
+        seed: options.seed,
+        ..SimConfig::default()
+    };
+    let agent = AgentConfig {
+        filter: apf::filter::FilterConfig {
+            seed: options.seed,
+            ..Default::default()
+        },
+        max_actions: options.max_actions,
+        ..AgentConfig::default()
+    };
+    if let Some(dir) = out {
+        if let Err(error) = std::fs::create_dir_all(dir) {
+            eprintln!("error: cannot create {}: {error}", dir.display());
+            return exit::INPUT_ERROR;
+        }
+    }
+    let progress = ProgressBar::new_spinner();
+    progress.set_style(
+        ProgressStyle::with_template("{spinner} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    progress.enable_steady_tick(std::time::Duration::from_millis(120));
+    progress.set_message("observing and estimating…");
+    let mut tiles: Vec<(DepthImage, DepthImage)> = Vec::new();
+    let mut write_failure: Option<String> = None;
+    let result = trial(
+        scene,
+        domain,
+        database,
+        camera,
+        sim,
+        &agent,
+        &mut |record, observed, estimate| {
+            let action = record.action.as_deref().unwrap_or("(goal holds)");
+            let line = format!(
+                "step {}: estimate p = {:.3}{} ({} iterations, {:.2} s){} → {}{}",
+                record.step,
+                record.probability,
+                if record.converged {
+                    ""
+                } else {
+                    ", not converged"
+                },
+                record.iterations,
+                record.estimation_seconds,
+                if record.replanned {
+                    " — the world departed from the plan: replanned"
+                } else {
+                    ""
+                },
+                action,
+                match record.action_succeeded {
+                    Some(false) => " ✗ (failed)",
+                    _ => "",
+                }
+            );
+            if progress.is_hidden() {
+                println!("{line}");
+            } else {
+                progress.println(line);
+            }
+            progress.set_message(format!(
+                "step {}: observing and estimating…",
+                record.step + 1
+            ));
+            if let Some(dir) = out {
+                let save = observed
+                    .write_preview(&dir.join(format!("step-{:02}-observed.png", record.step)))
+                    .and_then(|_| {
+                        estimate.write_preview(
+                            &dir.join(format!("step-{:02}-estimate.png", record.step)),
+                        )
+                    });
+                if let Err(error) = save {
+                    write_failure.get_or_insert(error.to_string());
+                }
+            }
+            tiles.push((observed.clone(), estimate.clone()));
+        },
+    );
+    progress.finish_and_clear();
+    let result = match result {
+        Ok(result) => result,
+        Err(error) => {
+            eprintln!("error: {error}");
+            return exit::INPUT_ERROR;
+        }
+    };
+    print_summary(&result);
+    if let Some(dir) = out {
+        if let Some(message) = write_failure {
+            eprintln!("error: {message}");
+            return exit::INPUT_ERROR;
+        }
+        let working = camera.downsampled(agent.filter.downsample);
+        if let Err(message) = write_report(dir, scene, options, &result, &tiles, &working) {
+            eprintln!("error: {message}");
+            return exit::INPUT_ERROR;
+        }
+        println!("report: {}", dir.display());
+    }
+    if result.goal_in_truth {
+        exit::SUCCESS
+    } else {
+        exit::INVALID
+    }
+}
+
+fn print_summary(result: &TrialResult) {
+    let outcome = &result.outcome;
+    println!("{}", outcome.message);
+    for event in &result.events {
+        println!("  world: {event}");
+    }
+    println!(
+        "goal in the ground truth: {}; {} actions ({} at least), {} replans; {:.2} s ({:.2} s estimating, {:.3} s planning)",
+        if result.goal_in_truth { "reached" } else { "NOT reached" },
+        outcome.actions,
+        result.fewest_actions.map_or("?".into(), |n| n.to_string()),
+        outcome.replans,
+        result.seconds,
+        outcome.estimation_seconds,
+        outcome.planning_seconds
+    );
+}
+
+fn write_report(
+    dir: &Path,
+    scene: &Scene,
+    options: &WorldOptions,
+    result: &TrialResult,
+    tiles: &[(DepthImage, DepthImage)],
+    camera: &Camera,
+) -> Result<(), String> {
+    let write = |name: &str, text: String| {
+        std::fs::write(dir.join(name), text)
+            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+    };
+    let summary = serde_json::json!({
+        "problem": scene.name,
+        "seed": options.seed,
+        "failure_rate": options.failure_rate,
+        "placement_noise_mm": options.placement_noise,
+        "goal_in_truth": result.goal_in_truth,
+        "goal_in_estimate": result.outcome.goal_reached,
+        "actions": result.outcome.actions,
+        "fewest_actions": result.fewest_actions,
+        "replans": result.outcome.replans,
+        "seconds": result.seconds,
+        "estimation_seconds": result.outcome.estimation_seconds,
+        "planning_seconds": result.outcome.planning_seconds,
+        "message": result.outcome.message,
+        "events": result.events,
+    });
+    write(
+        "summary.json",
+        serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
+    )?;
+    let timeline = serde_json::json!({ "summary": summary, "steps": result.outcome.steps });
+    write(
+        "timeline.json",
+        serde_json::to_string_pretty(&timeline).map_err(|e| e.to_string())?,
+    )?;
+    // One column a step: the work area as the camera saw it above what the agent believed,
+    // coloured by height.
+    if !tiles.is_empty() {
+        let pictures: Vec<_> = tiles
+            .iter()
+            .map(|(o, e)| (height_picture(o, camera, 4), height_picture(e, camera, 4)))
+            .collect();
+        let (w, h) = pictures[0].0.dimensions();
+        let gap = 4;
+        let mut strip = image::RgbImage::from_pixel(
+            w * tiles.len() as u32 + gap * (tiles.len() as u32 - 1),
+            2 * h + gap,
+            image::Rgb([255, 255, 255]),
+        );
+        for (k, (observed, estimate)) in pictures.iter().enumerate() {
+            let x = k as u32 * (w + gap);
+            image::imageops::replace(&mut strip, observed, x as i64, 0);
+            image::imageops::replace(&mut strip, estimate, x as i64, (h + gap) as i64);
+        }
+        strip
+            .save(dir.join("timeline.png"))
+            .map_err(|e| format!("cannot write timeline.png: {e}"))?;
+    }
+    Ok(())
+}
