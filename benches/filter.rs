@@ -3,10 +3,9 @@
 //!
 //! `cargo bench --bench filter`; figures in the README's performance section.
 
-use apf::filter::evaluation::known_objects;
+use apf::filter::evaluation::{known_objects, simulated_observation, working_model};
 use apf::filter::{Belief, FilterConfig, Model};
 use apf::geometry::GeometryDb;
-use apf::render::Renderer;
 use apf::scene::read_scene;
 use apf::sensor::{Camera, DepthImage, KinectNoise};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -23,23 +22,22 @@ fn setup() -> (Model, FilterConfig, DepthImage) {
         read_scene(&apf::pddl::parse_problem(&text).expect("parses"), &database).expect("a scene");
     let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
-    let full = Renderer::new(camera, &database, "table-top").expect("renderer");
-    let observation = KinectNoise::default()
-        .apply(&full.render_scene(&scene.graph, &database), &camera, 1)
-        .downsampled(config.downsample);
-    let working = Renderer::new(
-        camera.downsampled(config.downsample),
+    let observation = simulated_observation(
+        &scene.graph,
         &database,
-        "table-top",
+        &camera,
+        &KinectNoise::default(),
+        1,
+        config.downsample,
     )
-    .expect("renderer");
-    let model = Model::new(
+    .expect("renders");
+    let model = working_model(
         known_objects(&scene.graph),
         vec!["pr2".into()],
         &database,
         "table-top",
-        working,
-        config.validity,
+        &camera,
+        &config,
     )
     .expect("model");
     (model, config, observation)

@@ -1,27 +1,10 @@
 //! `apf estimate`: a rendered observation estimated end to end, its report, its PDDL planned;
 //! bad input refused with exit 31.
 
+mod common;
+
+use common::{apf, temp};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("apf-estimate-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
-
-fn apf(args: &[&str]) -> (i32, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_apf"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("apf runs");
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
 
 fn observation(problem: &str, name: &str) -> PathBuf {
     let path = temp(name);

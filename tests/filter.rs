@@ -2,23 +2,17 @@
 //! box scenes, the hidden-or-absent ambiguity and its resolution by acting, and bad input.
 //! (The full tables: `cargo run --release --example evaluate_filter`.)
 
-use apf::filter::evaluation::{known_objects, trial};
+mod common;
+
+use apf::filter::evaluation::{known_objects, simulated_observation, trial, working_model};
 use apf::filter::{Action, Belief, FilterConfig, KnownObject, Model};
 use apf::geometry::GeometryDb;
 use apf::render::Renderer;
 use apf::scene::random::RandomScene;
-use apf::scene::{read_scene, Pose2, Relation, SceneGraph};
+use apf::scene::{Pose2, Relation, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
+use common::problem_scene;
 use rand::SeedableRng;
-
-fn problem_scene(name: &str) -> SceneGraph {
-    let path = format!("{}/problems/{name}.pddl", env!("CARGO_MANIFEST_DIR"));
-    let problem = apf::pddl::parse_problem(&std::fs::read_to_string(path).expect("readable"))
-        .expect("parses");
-    read_scene(&problem, &GeometryDb::bundled())
-        .expect("a scene")
-        .graph
-}
 
 fn median(mut values: Vec<f64>) -> f64 {
     values.sort_by(f64::total_cmp);
@@ -38,7 +32,7 @@ fn the_papers_scenes_are_estimated_correctly() {
         "cluttered-tower-of-colgate",
         "block-in-bowl",
     ] {
-        let truth = problem_scene(name);
+        let truth = problem_scene(name).graph;
         let trials: Vec<_> = (0..3)
             .map(|seed| {
                 trial(
@@ -214,7 +208,7 @@ fn a_hidden_or_absent_object_keeps_both_readings_until_an_action_reveals_it() {
 
 #[test]
 fn known_objects_of_a_scene_are_its_objects() {
-    let scene = problem_scene("block-in-bowl");
+    let scene = problem_scene("block-in-bowl").graph;
     let objects = known_objects(&scene);
     assert_eq!(
         objects
@@ -242,23 +236,22 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
         sampled_graphs: 12,
         ..FilterConfig::default()
     };
-    let full = Renderer::new(camera, &database, "table-top").expect("renderer");
-    let observation = KinectNoise::default()
-        .apply(&full.render_scene(&truth, &database), &camera, 4)
-        .downsampled(config.downsample);
-    let working = Renderer::new(
-        camera.downsampled(config.downsample),
+    let observation = simulated_observation(
+        &truth,
         &database,
-        "table-top",
+        &camera,
+        &KinectNoise::default(),
+        4,
+        config.downsample,
     )
-    .expect("renderer");
-    let model = Model::new(
+    .expect("renders");
+    let model = working_model(
         known_objects(&truth),
         vec!["pr2".into()],
         &database,
         "table-top",
-        working,
-        config.validity,
+        &camera,
+        &config,
     )
     .expect("model");
     let mut belief = Belief::new(model, config, observation).expect("belief");

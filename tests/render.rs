@@ -1,14 +1,16 @@
 //! Depth rendering, the Kinect model and the likelihood, held to geometry: exact depths, parry3d
 //! ray casts, PNG round trips, the noise formula, and the true scene outscoring perturbed ones.
 
+mod common;
+
 use apf::filter::{Likelihood, LikelihoodModel};
 use apf::geometry::GeometryDb;
 use apf::geometry::ShapeKind;
-use apf::pddl::parse_problem;
 use apf::render::{Placed, Renderer};
 use apf::scene::random::RandomScene;
-use apf::scene::{read_scene, Pose2, Relation, SceneGraph};
+use apf::scene::{Pose2, Relation, SceneGraph};
 use apf::sensor::{Camera, DepthImage, Intrinsics, KinectNoise};
+use common::problem_scene;
 use nalgebra::{Point3, Vector3};
 use parry3d::query::Ray;
 use parry3d::shape::{SharedShape, TriMesh};
@@ -17,12 +19,6 @@ use rand::{RngExt, SeedableRng};
 
 fn database() -> GeometryDb {
     GeometryDb::bundled()
-}
-
-fn problem_scene(name: &str) -> SceneGraph {
-    let path = format!("{}/problems/{name}.pddl", env!("CARGO_MANIFEST_DIR"));
-    let problem = parse_problem(&std::fs::read_to_string(path).expect("readable")).expect("parses");
-    read_scene(&problem, &database()).expect("a scene").graph
 }
 
 /// The depth along the optical axis at which pixel `(u, v)`'s ray meets the plane `z = height`.
@@ -186,7 +182,10 @@ fn png_round_trip_is_exact_to_the_millimetre() {
     let database = database();
     let camera = Camera::kinect_pr2();
     let renderer = Renderer::new(camera, &database, "table-top").expect("known table");
-    let ideal = renderer.render_scene(&problem_scene("cluttered-tower-of-colgate"), &database);
+    let ideal = renderer.render_scene(
+        &problem_scene("cluttered-tower-of-colgate").graph,
+        &database,
+    );
     let noisy = KinectNoise::default().apply(&ideal, &camera, 7);
     let path = std::env::temp_dir().join(format!("apf-roundtrip-{}.png", std::process::id()));
     noisy.write_png(&path).expect("writable");
@@ -332,7 +331,7 @@ fn the_likelihood_ranks_the_true_scene_above_perturbed_ones() {
         "three-stacked",
         "two-blocks-touching",
     ] {
-        let truth = problem_scene(name);
+        let truth = problem_scene(name).graph;
         let observation = KinectNoise::default()
             .apply(&full.render_scene(&truth, &database), &camera, 11)
             .downsampled(2);

@@ -3,27 +3,10 @@
 
 use apf::sensor::{Camera, DepthImage};
 use image::{ImageBuffer, Luma, Rgb};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("apf-render-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
-}
-
-fn apf(args: &[&str]) -> (i32, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_apf"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("apf runs");
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
+use common::{apf, temp};
+use std::path::Path;
 
 fn path(p: &Path) -> &str {
     p.to_str().expect("a UTF-8 temp path")

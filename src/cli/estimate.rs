@@ -8,7 +8,7 @@ use apf::pddl::{parse_problem, print_problem};
 use apf::render::Renderer;
 use apf::report::{convergence_plot, residual_png, scene_dot, scene_tree, SceneReport};
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
-use apf::sensor::{Camera, DepthImage};
+use apf::sensor::DepthImage;
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -119,12 +119,9 @@ pub fn run(request: &Request) -> u8 {
             }
         }
     }
-    let camera = match &request.camera {
-        Some(path) => match Camera::load(path) {
-            Ok(camera) => camera,
-            Err(error) => return input_error(error),
-        },
-        None => Camera::kinect_pr2(),
+    let camera = match super::input::load_camera(request.camera.as_deref()) {
+        Ok(camera) => camera,
+        Err(code) => return code,
     };
     let observed = match DepthImage::read_png(&request.depth, &camera) {
         Ok(image) => image.downsampled(request.downsample),

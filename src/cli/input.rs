@@ -114,3 +114,15 @@ pub fn load_task_with(
         Err(exit::INPUT_ERROR)
     }
 }
+
+/// The camera of a file (TOML, or a ROS camera_info YAML), or the bundled Kinect when none is
+/// given; an unusable file is printed and ends the command with exit 31.
+pub fn load_camera(path: Option<&Path>) -> Result<apf::sensor::Camera, u8> {
+    match path {
+        Some(path) => apf::sensor::Camera::load(path).map_err(|error| {
+            eprintln!("error: {error}");
+            exit::INPUT_ERROR
+        }),
+        None => Ok(apf::sensor::Camera::kinect_pr2()),
+    }
+}

@@ -6,7 +6,7 @@ use super::scene::{load_scene, Loaded, SceneSource};
 use apf::filter::{Likelihood, LikelihoodModel};
 use apf::render::Renderer;
 use apf::scene::{violations, ValidityOptions};
-use apf::sensor::{Camera, DepthImage, KinectNoise};
+use apf::sensor::{DepthImage, KinectNoise};
 use clap::ValueEnum;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -76,15 +76,9 @@ pub fn run(request: &Request) -> u8 {
     for violation in violations(&scene.graph, &database, &ValidityOptions::default()) {
         eprintln!("warning: the scene is not physically valid: {violation}");
     }
-    let camera = match &request.camera {
-        Some(path) => match Camera::load(path) {
-            Ok(camera) => camera,
-            Err(error) => {
-                eprintln!("error: {error}");
-                return exit::INPUT_ERROR;
-            }
-        },
-        None => Camera::kinect_pr2(),
+    let camera = match super::input::load_camera(request.camera.as_deref()) {
+        Ok(camera) => camera,
+        Err(code) => return code,
     };
     let working = camera.downsampled(request.downsample);
     let table = scene

@@ -158,15 +158,9 @@ fn execute(
         eprintln!("error: --failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres");
         return exit::USAGE;
     }
-    let camera = match &options.camera {
-        Some(path) => match Camera::load(path) {
-            Ok(camera) => camera,
-            Err(error) => {
-                eprintln!("error: {error}");
-                return exit::INPUT_ERROR;
-            }
-        },
-        None => Camera::kinect_pr2(),
+    let camera = match super::input::load_camera(options.camera.as_deref()) {
+        Ok(camera) => camera,
+        Err(code) => return code,
     };
     let mut surprises = Vec::new();
     for spec in &options.surprise {

@@ -86,6 +86,42 @@ pub fn structure_of(scene: &SceneGraph, objects: &[KnownObject], robots: &[Strin
     }
 }
 
+/// What `sensor` reports of `truth` (noise drawn from `seed`), downsampled to the working
+/// resolution: a simulated observation.
+pub fn simulated_observation(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    seed: u64,
+    downsample: u32,
+) -> Result<crate::sensor::DepthImage, ModelError> {
+    let table = truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string();
+    let full =
+        Renderer::new(*camera, database, &table).map_err(|_| ModelError::UnknownTable(table))?;
+    Ok(sensor
+        .apply(&full.render_scene(truth, database), camera, seed)
+        .downsampled(downsample))
+}
+
+/// The filter's model of `objects` on the table `table`, rendering at `config`'s working
+/// resolution for `camera`.
+pub fn working_model(
+    objects: Vec<KnownObject>,
+    robots: Vec<String>,
+    database: &GeometryDb,
+    table: &str,
+    camera: &Camera,
+    config: &FilterConfig,
+) -> Result<Model, ModelError> {
+    let working = Renderer::new(camera.downsampled(config.downsample), database, table)
+        .map_err(|_| ModelError::UnknownTable(table.to_string()))?;
+    Model::new(objects, robots, database, table, working, config.validity)
+}
+
 /// Simulates an observation of `truth` through `sensor` (noise drawn from `seed`), estimates
 /// the scene with `config`, and scores the estimate.
 pub fn trial(

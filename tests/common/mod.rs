@@ -5,6 +5,7 @@ use std::process::Command;
 
 /// Runs the `apf` binary with `args` in `dir` (relative to the repository root), colour off;
 /// returns "exit N", then stdout and stderr, for snapshots.
+#[allow(dead_code)]
 pub fn run_apf(dir: &str, args: &[&str]) -> String {
     let output = Command::new(env!("CARGO_BIN_EXE_apf"))
         .args(args)
@@ -21,4 +22,37 @@ pub fn run_apf(dir: &str, args: &[&str]) -> String {
         String::from_utf8_lossy(&output.stdout),
         String::from_utf8_lossy(&output.stderr)
     )
+}
+
+/// Runs the `apf` binary with `args` from the repository root; returns the exit code, stdout
+/// and stderr.
+#[allow(dead_code)]
+pub fn apf(args: &[&str]) -> (i32, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_apf"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("apf runs");
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// A path in a temporary folder of this test process.
+#[allow(dead_code)]
+pub fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("apf-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+/// The scene of `problems/NAME.pddl`.
+#[allow(dead_code)]
+pub fn problem_scene(name: &str) -> apf::scene::Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("problems/{name}.pddl"));
+    let problem = apf::pddl::parse_problem(&std::fs::read_to_string(path).expect("readable"))
+        .expect("parses");
+    apf::scene::read_scene(&problem, &apf::geometry::GeometryDb::bundled()).expect("a scene")
 }
