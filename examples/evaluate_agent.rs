@@ -6,6 +6,7 @@
 
 use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
+use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{read_scene, Pose2, BUNDLED_DOMAIN};
@@ -73,7 +74,13 @@ fn main() {
                         &database,
                         Camera::kinect_pr2(),
                         make(seed),
-                        &AgentConfig::default(),
+                        &AgentConfig {
+                            filter: FilterConfig {
+                                seed,
+                                ..FilterConfig::default()
+                            },
+                            ..AgentConfig::default()
+                        },
                         &mut |_, _, _| {},
                     )
                     .expect("runs")

@@ -7,6 +7,7 @@ mod common;
 
 use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
+use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{Pose2, BUNDLED_DOMAIN};
@@ -16,13 +17,20 @@ use common::problem_scene;
 
 fn run(name: &str, sim: SimConfig) -> TrialResult {
     let domain = parse_domain(BUNDLED_DOMAIN).expect("parses");
+    let seed = sim.seed;
     trial(
         &problem_scene(name),
         &domain,
         &GeometryDb::bundled(),
         Camera::kinect_pr2(),
         sim,
-        &AgentConfig::default(),
+        &AgentConfig {
+            filter: FilterConfig {
+                seed,
+                ..FilterConfig::default()
+            },
+            ..AgentConfig::default()
+        },
         &mut |_, _, _| {},
     )
     .expect("runs")

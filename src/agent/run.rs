@@ -296,6 +296,10 @@ pub fn run(
         belief.observe(observation.clone())?;
         // After the new image, so graphs that enter start from what it shows.
         belief.refresh(&held);
+        if !succeeded {
+            // The world contradicted the estimate: look again from scratch.
+            belief.restart();
+        }
     }
     Ok(outcome)
 }

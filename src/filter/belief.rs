@@ -292,29 +292,47 @@ impl Belief {
         // The world may have changed in ways no action predicts (a failed grasp, an object
         // that appeared): the less likely half of every graph's particles starts afresh from
         // what the new image shows, the likelier half carries the prediction on.
+        self.reseed(0.5, 0);
+        self.measure();
+        self.record(start, 0.0);
+        Ok(())
+    }
+
+    /// Starts every graph's particles afresh from the current observation, keeping the graph
+    /// hypotheses: what to do when the world has contradicted the belief (an action found
+    /// nothing where the estimate put an object).
+    pub fn restart(&mut self) {
+        self.reseed(0.0, self.config.particles_per_graph);
+        self.iteration = 1;
+        self.pending = AFTER_OBSERVATION;
+        self.measure();
+    }
+
+    /// Keeps the likelier `keep` share of each graph's particles and draws the rest afresh
+    /// from the current observation, `at_least` particles a graph in all.
+    fn reseed(&mut self, keep: f64, at_least: usize) {
         let (model, config, points) = (&self.model, &self.config, &self.points);
         let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
         for (graph, seed) in self.graphs.iter_mut().zip(seeds) {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let count = graph.particles.len().max(at_least);
+            let kept =
+                ((graph.particles.len() as f64 * keep).ceil() as usize).min(graph.particles.len());
             graph
                 .particles
                 .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
-            let keep = graph.particles.len().div_ceil(2);
+            graph.particles.truncate(kept);
             let fresh = initial_particles(
                 &graph.structure,
                 model,
-                graph.particles.len() - keep,
+                count - kept,
                 config.initialization,
                 config.estimate_yaw,
                 points,
                 &mut rng,
             );
-            graph.particles.truncate(keep);
             graph.particles.extend(fresh);
         }
-        self.measure();
-        self.record(start, 0.0);
-        Ok(())
     }
 
     /// Brings the hypotheses in line with proprioception — which object each hand holds
@@ -360,6 +378,8 @@ impl Belief {
             for (structure, _) in classes {
                 let key = structure.class_key(&self.model.objects);
                 if !self.graphs.iter().any(|g| g.class == key) {
+                    // A newcomer needs its own burn-in before a converged incumbent means much.
+                    self.pending = self.pending.max(BURN_IN + 2);
                     self.add_graph(structure.clone(), self.config.particles_per_graph);
                     if let (Some((from, particle)), Some(graph)) =
                         (&template, self.graphs.last_mut())
