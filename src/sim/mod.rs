@@ -225,19 +225,25 @@ impl World for SimWorld {
             .collect();
         for surprise in arriving {
             let table = self.truth.table();
-            if self
-                .truth
-                .add_object(
-                    &surprise.name,
-                    &surprise.geometry,
-                    table,
-                    Relation::On,
-                    surprise.pose,
-                )
-                .is_ok()
-            {
-                self.events
-                    .push(format!("observation {step}: `{}` appears", surprise.name));
+            let added = self.truth.add_object(
+                &surprise.name,
+                &surprise.geometry,
+                table,
+                Relation::On,
+                surprise.pose,
+            );
+            if let Ok(id) = added {
+                if self.collides(id) {
+                    // Its scripted spot is taken: it appears at a free one.
+                    self.drop_somewhere(id);
+                    self.events.push(format!(
+                        "observation {step}: `{}` appears (its scripted spot was taken: elsewhere)",
+                        surprise.name
+                    ));
+                } else {
+                    self.events
+                        .push(format!("observation {step}: `{}` appears", surprise.name));
+                }
             }
         }
         self.observations += 1;
