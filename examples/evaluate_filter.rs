@@ -1,13 +1,13 @@
-//! The filter's evaluation tables: every scene in `problems/` over many seeds, and random
-//! scenes of 3–5 boxes by object count and noise.
+//! The filter's evaluation tables: every scene in `problems/` over many seeds (data-driven and
+//! uniform start), and random scenes of 3–5 boxes by object count and by noise level.
 //!
 //! `cargo run --release --example evaluate_filter -- [SEEDS] [RANDOM_SEEDS]` (defaults 20, 50).
 
-use apf::filter::evaluation::trial;
-use apf::filter::FilterConfig;
+use apf::filter::evaluation::{trial, Trial};
+use apf::filter::{FilterConfig, Initialization};
 use apf::geometry::GeometryDb;
 use apf::scene::random::RandomScene;
-use apf::scene::read_scene;
+use apf::scene::{read_scene, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
 use rand::SeedableRng;
 
@@ -18,15 +18,27 @@ fn main() {
     let database = GeometryDb::bundled();
     let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
-    println!("| scene | MAP graph correct | median position error | median iterations | converged | median time |");
-    println!("|---|---:|---:|---:|---:|---:|");
-    let mut names: Vec<_> = std::fs::read_dir("problems")
+    let kinect = KinectNoise::default();
+    // Trials of one table row: the truth of each seed, estimated with `config` through `sensor`.
+    let trials = |count: u64,
+                  truth: &dyn Fn(u64) -> SceneGraph,
+                  sensor: &KinectNoise,
+                  config: &FilterConfig|
+     -> Vec<Trial> {
+        (0..count)
+            .map(|seed| {
+                trial(&truth(seed), &database, &camera, sensor, config, seed).expect("runs")
+            })
+            .collect()
+    };
+
+    let mut paths: Vec<_> = std::fs::read_dir("problems")
         .expect("problems/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
         .collect();
-    names.sort();
-    let scenes: Vec<_> = names
+    paths.sort();
+    let scenes: Vec<(String, SceneGraph)> = paths
         .iter()
         .map(|path| {
             let problem =
@@ -38,98 +50,62 @@ fn main() {
             )
         })
         .collect();
-    for (name, truth) in &scenes {
-        let trials: Vec<_> = (0..seeds)
-            .map(|seed| {
-                trial(
-                    truth,
-                    &database,
-                    &camera,
-                    &KinectNoise::default(),
-                    &config,
-                    seed,
-                )
-                .expect("runs")
-            })
-            .collect();
-        print_row(name, &trials);
-    }
-    println!();
-    println!("| scene, uniform start (the paper's) | MAP graph correct | median position error | median iterations | converged | median time |");
-    println!("|---|---:|---:|---:|---:|---:|");
     let uniform = FilterConfig {
-        initialization: apf::filter::Initialization::Uniform,
+        initialization: Initialization::Uniform,
         ..config.clone()
     };
-    for (name, truth) in &scenes {
-        let trials: Vec<_> = (0..seeds)
-            .map(|seed| {
-                trial(
-                    truth,
-                    &database,
-                    &camera,
-                    &KinectNoise::default(),
-                    &uniform,
-                    seed,
-                )
-                .expect("runs")
-            })
-            .collect();
-        print_row(name, &trials);
+    for (title, config) in [
+        ("scene", &config),
+        ("scene, uniform start (the paper's)", &uniform),
+    ] {
+        header(title);
+        for (name, truth) in &scenes {
+            print_row(name, &trials(seeds, &|_| truth.clone(), &kinect, config));
+        }
     }
-    println!();
-    println!("| random boxes | MAP graph correct | median position error | median iterations | converged | median time |");
-    println!("|---|---:|---:|---:|---:|---:|");
+
+    let boxes = |objects: usize| {
+        move |seed: u64| {
+            RandomScene {
+                objects,
+                geometries: vec!["block-6cm".into(), "colgate-box".into()],
+                random_yaw: false,
+                hold_probability: 0.0,
+                ..RandomScene::default()
+            }
+            .draw(
+                &GeometryDb::bundled(),
+                &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
+            )
+        }
+    };
+    header("random boxes");
     for objects in 3..=5 {
-        let trials: Vec<_> = (0..random_seeds)
-            .map(|seed| {
-                let truth = RandomScene {
-                    objects,
-                    geometries: vec!["block-6cm".into(), "colgate-box".into()],
-                    random_yaw: false,
-                    hold_probability: 0.0,
-                    ..RandomScene::default()
-                }
-                .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed));
-                trial(
-                    &truth,
-                    &database,
-                    &camera,
-                    &KinectNoise::default(),
-                    &config,
-                    seed,
-                )
-                .expect("runs")
-            })
-            .collect();
-        print_row(&format!("{objects} objects"), &trials);
+        print_row(
+            &format!("{objects} objects"),
+            &trials(random_seeds, &boxes(objects), &kinect, &config),
+        );
     }
-    println!();
-    println!("| 4 random boxes, noise | MAP graph correct | median position error | median iterations | converged | median time |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    header("4 random boxes, noise");
     for scale in [0.0, 1.0, 2.0, 4.0] {
         let sensor = KinectNoise {
             noise_scale: scale,
-            ..KinectNoise::default()
+            ..kinect
         };
-        let trials: Vec<_> = (0..random_seeds)
-            .map(|seed| {
-                let truth = RandomScene {
-                    objects: 4,
-                    geometries: vec!["block-6cm".into(), "colgate-box".into()],
-                    random_yaw: false,
-                    hold_probability: 0.0,
-                    ..RandomScene::default()
-                }
-                .draw(&database, &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed));
-                trial(&truth, &database, &camera, &sensor, &config, seed).expect("runs")
-            })
-            .collect();
-        print_row(&format!("{scale} × Kinect σ(z)"), &trials);
+        print_row(
+            &format!("{scale} × Kinect σ(z)"),
+            &trials(random_seeds, &boxes(4), &sensor, &config),
+        );
     }
 }
 
-fn print_row(name: &str, trials: &[apf::filter::evaluation::Trial]) {
+fn header(title: &str) {
+    println!();
+    println!("| {title} | MAP graph correct | median position error | median iterations | converged | median time |");
+    println!("|---|---:|---:|---:|---:|---:|");
+}
+
+fn print_row(name: &str, trials: &[Trial]) {
     let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
