@@ -85,3 +85,24 @@ fn dot_and_symbolic_outputs() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_closed_stdout_ends_apf_quietly() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_apf"))
+        .args([
+            "scene",
+            "problems/cluttered-tower-of-colgate.pddl",
+            "--json",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("apf starts");
+    // The reader goes away before apf writes: as `apf ... | head -0` would.
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("apf ends");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
