@@ -209,7 +209,20 @@ pub fn run(request: &Request) -> u8 {
         seconds
     );
     print!("{}", scene_tree(&scene, &database));
-    println!("pose spread (largest): {:.1} mm", estimate.spread * 1000.0);
+    println!("world positions (mm, centre of the base) ± spread:");
+    for object in estimate.objects.iter().filter(|o| {
+        matches!(
+            o.relation,
+            Some(apf::scene::Relation::On | apf::scene::Relation::In)
+        )
+    }) {
+        let [x, y, z] = object.world.map(|c| c * 1000.0);
+        println!(
+            "  {:<12} ({x:7.1} {y:7.1} {z:7.1}) ± {:.1}",
+            object.name,
+            object.spread * 1000.0
+        );
+    }
     let runners: Vec<_> = estimate.posterior.iter().skip(1).take(4).collect();
     if !runners.is_empty() {
         println!("runner-up hypotheses:");
