@@ -6,7 +6,6 @@
 
 use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
-use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{read_scene, Pose2, BUNDLED_DOMAIN};
@@ -74,13 +73,7 @@ fn main() {
                         &database,
                         Camera::kinect_pr2(),
                         make(seed),
-                        &AgentConfig {
-                            filter: FilterConfig {
-                                seed,
-                                ..FilterConfig::default()
-                            },
-                            ..AgentConfig::default()
-                        },
+                        &AgentConfig::seeded(seed),
                         &mut |_, _, _| {},
                     )
                     .expect("runs")

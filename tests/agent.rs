@@ -7,7 +7,6 @@ mod common;
 
 use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
-use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{Pose2, BUNDLED_DOMAIN};
@@ -24,13 +23,7 @@ fn run(name: &str, sim: SimConfig) -> TrialResult {
         &GeometryDb::bundled(),
         Camera::kinect_pr2(),
         sim,
-        &AgentConfig {
-            filter: FilterConfig {
-                seed,
-                ..FilterConfig::default()
-            },
-            ..AgentConfig::default()
-        },
+        &AgentConfig::seeded(seed),
         &mut |_, _, _| {},
     )
     .expect("runs")

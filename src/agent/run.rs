@@ -44,6 +44,19 @@ pub struct AgentConfig {
     pub placement_spread: f64,
 }
 
+impl AgentConfig {
+    /// The default agent with its filter drawing from `seed`.
+    pub fn seeded(seed: u64) -> AgentConfig {
+        AgentConfig {
+            filter: FilterConfig {
+                seed,
+                ..FilterConfig::default()
+            },
+            ..AgentConfig::default()
+        }
+    }
+}
+
 impl Default for AgentConfig {
     fn default() -> AgentConfig {
         AgentConfig {

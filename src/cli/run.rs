@@ -187,12 +187,8 @@ fn execute(
         ..SimConfig::default()
     };
     let agent = AgentConfig {
-        filter: apf::filter::FilterConfig {
-            seed: options.seed,
-            ..Default::default()
-        },
         max_actions: options.max_actions,
-        ..AgentConfig::default()
+        ..AgentConfig::seeded(options.seed)
     };
     if let Some(dir) = out {
         if let Err(error) = std::fs::create_dir_all(dir) {

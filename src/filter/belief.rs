@@ -62,6 +62,8 @@ pub struct Belief {
     /// Iterations `run` does before it trusts the convergence test again (after a new
     /// observation the old convergence means nothing).
     pending: usize,
+    /// The convergence test of the last recorded estimate, while nothing has changed since.
+    converged: Option<bool>,
     history: Vec<IterationStats>,
 }
 
@@ -85,6 +87,7 @@ impl Belief {
             sampled: false,
             iteration: 0,
             pending: 0,
+            converged: None,
             history: Vec::new(),
         };
         let start = Instant::now();
@@ -157,7 +160,7 @@ impl Belief {
         };
         let least = least.max(self.pending.min(self.config.max_iterations));
         self.pending = 0;
-        while done < self.config.max_iterations && (done < least || !self.estimate().converged) {
+        while done < self.config.max_iterations && (done < least || !self.is_converged()) {
             let stats = self.iterate();
             progress(&stats);
             done += 1;
@@ -250,6 +253,7 @@ impl Belief {
     /// Applies a robot action to every hypothesis (`spread`: placement noise, metres). Graphs
     /// that become the same class merge.
     pub fn predict(&mut self, action: &Action, spread: f64) {
+        self.converged = None;
         let mut merged: Vec<GraphBelief> = Vec::new();
         for graph in std::mem::take(&mut self.graphs) {
             let after = predict_structure(&graph.structure, action);
@@ -302,6 +306,7 @@ impl Belief {
     /// hypotheses: what to do when the world has contradicted the belief (an action found
     /// nothing where the estimate put an object).
     pub fn restart(&mut self) {
+        self.converged = None;
         self.reseed(0.0, self.config.particles_per_graph);
         self.iteration = 1;
         self.pending = AFTER_OBSERVATION;
@@ -341,6 +346,7 @@ impl Belief {
     /// dropped, appeared or moved unseen) enters with fresh particles. Within the enumeration
     /// budget; sampled beliefs only drop the disagreeing graphs.
     pub fn refresh(&mut self, held: &[Option<usize>]) {
+        self.converged = None;
         for (object, hand) in self.model.objects.iter_mut().zip(held) {
             object.held_by = hand.map(|r| self.model.robots[r].clone());
         }
@@ -565,8 +571,14 @@ impl Belief {
         self.measure();
     }
 
+    /// The convergence test, from the last recorded estimate when it is current.
+    fn is_converged(&self) -> bool {
+        self.converged.unwrap_or_else(|| self.estimate().converged)
+    }
+
     fn record(&mut self, start: Instant, diffusion: f64) -> IterationStats {
         let estimate = self.estimate();
+        self.converged = Some(estimate.converged);
         let stats = IterationStats {
             iteration: self.iteration,
             map_class: estimate.map_class().to_string(),

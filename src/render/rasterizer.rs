@@ -214,6 +214,30 @@ fn draw_triangle(target: &mut Target<'_>, projection: &Projection, triangle: [Po
 mod tests {
     use super::*;
 
+    /// A `side` × `side` depth buffer with a mesh drawn into it at the identity pose.
+    fn draw_square_image(
+        side: usize,
+        projection: &Projection,
+        vertices: &[Point3<f32>],
+        triangles: &[[u32; 3]],
+    ) -> Vec<f32> {
+        let mut depth = vec![0.0; side * side];
+        let mut target = Target {
+            depth: &mut depth,
+            width: side,
+            clip: PixelRect::full(side as u32, side as u32),
+        };
+        draw_mesh(
+            &mut target,
+            projection,
+            &Isometry3::identity(),
+            vertices,
+            triangles,
+            &mut Vec::new(),
+        );
+        depth
+    }
+
     #[test]
     fn a_fronto_parallel_square_fills_its_pixels_at_its_depth() {
         let projection = Projection {
@@ -233,36 +257,10 @@ mod tests {
         ];
         // Wound so the normal faces the camera (−z).
         let triangles = [[0, 2, 1], [0, 3, 2]];
-        let mut depth = vec![0.0; 400];
-        let mut target = Target {
-            depth: &mut depth,
-            width: 20,
-            clip: PixelRect::full(20, 20),
-        };
-        draw_mesh(
-            &mut target,
-            &projection,
-            &Isometry3::identity(),
-            &vertices,
-            &triangles,
-            &mut Vec::new(),
-        );
+        let depth = draw_square_image(20, &projection, &vertices, &triangles);
         assert!(depth.iter().all(|d| (d - 2.0).abs() < 1e-6), "{depth:?}");
         // Seen from behind, it is culled.
-        let mut depth = vec![0.0; 400];
-        let mut target = Target {
-            depth: &mut depth,
-            width: 20,
-            clip: PixelRect::full(20, 20),
-        };
-        draw_mesh(
-            &mut target,
-            &projection,
-            &Isometry3::identity(),
-            &vertices,
-            &[[0, 1, 2], [0, 2, 3]],
-            &mut Vec::new(),
-        );
+        let depth = draw_square_image(20, &projection, &vertices, &[[0, 1, 2], [0, 2, 3]]);
         assert!(depth.iter().all(|d| *d == 0.0));
     }
 
@@ -283,19 +281,11 @@ mod tests {
             Point3::new(1.0, 0.5, 3.0),
             Point3::new(-1.0, 0.5, 3.0),
         ];
-        let mut depth = vec![0.0; 100];
-        let mut target = Target {
-            depth: &mut depth,
-            width: 10,
-            clip: PixelRect::full(10, 10),
-        };
-        draw_mesh(
-            &mut target,
+        let depth = draw_square_image(
+            10,
             &projection,
-            &Isometry3::identity(),
             &vertices,
             &[[0, 1, 2], [0, 2, 3], [0, 2, 1], [0, 3, 2]],
-            &mut Vec::new(),
         );
         let drawn: Vec<f32> = depth.iter().copied().filter(|d| *d > 0.0).collect();
         assert!(!drawn.is_empty());
