@@ -1,14 +1,17 @@
 //! The filter's speed: one iteration for the three-stacked scene (3 objects, 8 graph classes)
-//! at 160 × 120 with 100 particles per graph, and a whole estimate from a fresh belief.
+//! at 160 × 120 with 100 particles per graph, a whole estimate from a fresh belief, and whole
+//! factored estimates of cluttered scenes of 6 and 10 objects from the evaluation's generator.
 //!
 //! `cargo bench --bench filter`; figures in the README's performance section.
 
-use apf::filter::evaluation::{known_objects, simulated_observation, working_model};
-use apf::filter::{Belief, FilterConfig, Model};
+use apf::eval::clutter::ClutterScene;
+use apf::eval::filter::simulated_observation;
+use apf::filter::{known_objects, Belief, FactoredBelief, FilterConfig, Model};
 use apf::geometry::GeometryDb;
 use apf::scene::read_scene;
 use apf::sensor::{Camera, DepthImage, KinectNoise};
 use criterion::{criterion_group, criterion_main, Criterion};
+use rand::SeedableRng;
 use std::hint::black_box;
 
 fn setup() -> (Model, FilterConfig, DepthImage) {
@@ -31,7 +34,7 @@ fn setup() -> (Model, FilterConfig, DepthImage) {
         config.downsample,
     )
     .expect("renders");
-    let model = working_model(
+    let model = Model::working(
         known_objects(&scene.graph),
         vec!["pr2".into()],
         &database,
@@ -70,9 +73,51 @@ fn filter(c: &mut Criterion) {
     group.finish();
 }
 
+fn factored(c: &mut Criterion) {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig::default();
+    let mut group = c.benchmark_group("factored estimate, cluttered scene, 160x120");
+    for objects in [6, 10] {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(objects as u64);
+        let truth = ClutterScene {
+            objects,
+            ..ClutterScene::default()
+        }
+        .draw(&database, &camera, &mut rng);
+        let observation = simulated_observation(
+            &truth,
+            &database,
+            &camera,
+            &KinectNoise::default(),
+            1,
+            config.downsample,
+        )
+        .expect("renders");
+        let model = Model::working(
+            known_objects(&truth),
+            vec!["pr2".into()],
+            &database,
+            "table-top",
+            &camera,
+            &config,
+        )
+        .expect("model");
+        group.bench_function(format!("{objects} objects"), |b| {
+            b.iter(|| {
+                let mut belief =
+                    FactoredBelief::new(model.clone(), config.clone(), observation.clone())
+                        .expect("belief");
+                black_box(belief.run(|_| {}))
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(4)).warm_up_time(std::time::Duration::from_millis(500));
-    targets = filter
+    targets = filter, factored
 }
 criterion_main!(benches);

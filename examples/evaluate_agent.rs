@@ -4,8 +4,8 @@
 //!
 //! `cargo run --release --example evaluate_agent -- [SEEDS]` (default 20).
 
-use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
+use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{read_scene, Pose2, BUNDLED_DOMAIN};

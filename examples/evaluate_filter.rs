@@ -1,125 +1,191 @@
-//! The filter's evaluation tables: every scene in `problems/` over many seeds (data-driven and
-//! uniform start), and random scenes of 3–5 boxes by object count and by noise level.
+//! The filter's evaluation: the paper's scenes in `problems/` over many seeds, and cluttered
+//! scenes from the broad generator (`apf::eval::clutter`: every geometry, 3–10 objects, stacks,
+//! containers, touching pairs, occlusions, yaw) by object count and by arrangement, with
+//! position errors (median, 90th percentile, max), interval coverage, time and the calibration
+//! of the reported MAP probability (table and reliability diagram).
 //!
-//! `cargo run --release --example evaluate_filter -- [SEEDS] [RANDOM_SEEDS]` (defaults 20, 50).
+//! ```text
+//! cargo run --release --example evaluate_filter -- [--scenes N] [--min K] [--max K]
+//!     [--paper-seeds S] [--out DIR]
+//! ```
+//! Defaults: 50 scenes per object count from 3 to 10, 20 seeds per paper scene, results
+//! (Markdown tables, one JSON line per trial, the reliability diagram) in `benches/results/`.
 
-use apf::filter::evaluation::{trial, Trial};
-use apf::filter::{FilterConfig, Initialization};
+use apf::eval::clutter::{Arrangement, ClutterScene};
+use apf::eval::filter::{trial, Calibration, Row, Trial};
+use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
-use apf::scene::random::RandomScene;
 use apf::scene::{read_scene, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
 use rand::SeedableRng;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+
+struct Options {
+    scenes: u64,
+    min: usize,
+    max: usize,
+    paper_seeds: u64,
+    out: PathBuf,
+}
+
+fn options() -> Options {
+    let mut options = Options {
+        scenes: 50,
+        min: 3,
+        max: 10,
+        paper_seeds: 20,
+        out: PathBuf::from("benches/results"),
+    };
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    for pair in args.chunks(2) {
+        let value = pair.get(1).map(String::as_str).unwrap_or("");
+        let number = || {
+            value
+                .parse::<u64>()
+                .unwrap_or_else(|_| panic!("{}: a number", pair[0]))
+        };
+        match pair[0].as_str() {
+            "--scenes" => options.scenes = number(),
+            "--min" => options.min = number() as usize,
+            "--max" => options.max = number() as usize,
+            "--paper-seeds" => options.paper_seeds = number(),
+            "--out" => options.out = PathBuf::from(value),
+            other => panic!("unknown option {other}"),
+        }
+    }
+    options
+}
 
 fn main() {
-    let mut args = std::env::args().skip(1);
-    let seeds: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(20);
-    let random_seeds: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(50);
+    let options = options();
     let database = GeometryDb::bundled();
     let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
     let kinect = KinectNoise::default();
-    // Trials of one table row: the truth of each seed, estimated with `config` through `sensor`.
-    let trials = |count: u64,
-                  truth: &dyn Fn(u64) -> SceneGraph,
-                  sensor: &KinectNoise,
-                  config: &FilterConfig|
-     -> Vec<Trial> {
-        (0..count)
-            .map(|seed| {
-                trial(&truth(seed), &database, &camera, sensor, config, seed).expect("runs")
-            })
-            .collect()
+    std::fs::create_dir_all(&options.out).expect("the results folder");
+    let mut log = std::fs::File::create(options.out.join("filter-trials.jsonl")).expect("log");
+    let mut report = String::new();
+    let mut run = |truth: &SceneGraph, seed: u64, label: &str| -> Trial {
+        let mut result =
+            trial(truth, &database, &camera, &kinect, &config, seed).expect("the trial runs");
+        result.arrangements = ClutterScene::arrangements(truth, &database, &camera);
+        let line = serde_json::json!({ "scene": label, "seed": seed, "trial": result });
+        writeln!(log, "{line}").expect("log line");
+        eprintln!(
+            "{label} seed {seed}: {} p = {:.3}, {:.2} s, explained {:.2}",
+            if result.correct { "right" } else { "WRONG" },
+            result.map_probability,
+            result.seconds,
+            result.explained,
+        );
+        if !result.correct {
+            eprintln!(
+                "    truth: {}\n    MAP:   {}",
+                result.true_class, result.map_class
+            );
+        }
+        result
     };
 
+    let mut all: Vec<Trial> = Vec::new();
+    if options.paper_seeds > 0 {
+        let _ = writeln!(report, "{}", Row::header("paper scene"));
+        for (name, truth) in paper_scenes(&database) {
+            let trials: Vec<Trial> = (0..options.paper_seeds)
+                .map(|seed| run(&truth, seed, &name))
+                .collect();
+            let _ = writeln!(report, "{}", Row::new(&name, &refs(&trials)).markdown());
+            all.extend(trials);
+        }
+    }
+    let mut clutter: Vec<Trial> = Vec::new();
+    let _ = writeln!(report, "\n{}", Row::header("cluttered scenes"));
+    for count in options.min..=options.max {
+        let generator = ClutterScene {
+            objects: count,
+            ..ClutterScene::default()
+        };
+        let trials: Vec<Trial> = (0..options.scenes)
+            .map(|seed| {
+                let scene_seed = 1000 * count as u64 + seed;
+                let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(scene_seed);
+                let truth = generator.draw(&database, &camera, &mut rng);
+                run(&truth, scene_seed, &format!("clutter-{count}"))
+            })
+            .collect();
+        let _ = writeln!(
+            report,
+            "{}",
+            Row::new(&format!("{count} objects"), &refs(&trials)).markdown()
+        );
+        clutter.extend(trials);
+    }
+    let _ = writeln!(report, "\n{}", Row::header("cluttered scenes holding"));
+    for kind in Arrangement::ALL {
+        let holding: Vec<&Trial> = clutter
+            .iter()
+            .filter(|t| t.arrangements.contains(&kind))
+            .collect();
+        let _ = writeln!(report, "{}", Row::new(kind.name(), &holding).markdown());
+    }
+    all.extend(clutter);
+    let calibration = Calibration::new(&refs(&all));
+    let _ = writeln!(report, "\n{}", calibration_table(&calibration));
+    let diagram = options.out.join("filter-reliability.png");
+    if let Err(error) = apf::report::reliability_diagram(&diagram, &calibration.bins) {
+        eprintln!("{error}");
+    }
+    println!("{report}");
+    std::fs::write(options.out.join("filter-evaluation.md"), report).expect("the report");
+}
+
+fn refs(trials: &[Trial]) -> Vec<&Trial> {
+    trials.iter().collect()
+}
+
+fn calibration_table(calibration: &Calibration) -> String {
+    let mut text = String::from(
+        "| reported MAP probability | estimates | right | accuracy | mean reported |\n|---|---:|---:|---:|---:|\n",
+    );
+    for (bin, (count, right, confidence)) in calibration.bins.iter().enumerate() {
+        if *count == 0 {
+            continue;
+        }
+        let _ = writeln!(
+            text,
+            "| {:.1}–{:.1} | {count} | {right} | {:.3} | {confidence:.3} |",
+            bin as f64 / 10.0,
+            (bin + 1) as f64 / 10.0,
+            *right as f64 / *count as f64
+        );
+    }
+    let (sure, sure_right) = calibration.confident;
+    let _ = write!(
+        text,
+        "\nExpected calibration error (10 bins): {:.3}. Reported p ≥ 0.99: {sure_right}/{sure} right.",
+        calibration.expected_error
+    );
+    text
+}
+
+fn paper_scenes(database: &GeometryDb) -> Vec<(String, SceneGraph)> {
     let mut paths: Vec<_> = std::fs::read_dir("problems")
         .expect("problems/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
         .collect();
     paths.sort();
-    let scenes: Vec<(String, SceneGraph)> = paths
+    paths
         .iter()
         .map(|path| {
-            let problem =
-                apf::pddl::parse_problem(&std::fs::read_to_string(path).expect("readable"))
-                    .expect("parses");
+            let text = std::fs::read_to_string(path).expect("readable");
+            let problem = apf::pddl::parse_problem(&text).expect("parses");
             (
                 problem.name.text.clone(),
-                read_scene(&problem, &database).expect("a scene").graph,
+                read_scene(&problem, database).expect("a scene").graph,
             )
         })
-        .collect();
-    let uniform = FilterConfig {
-        initialization: Initialization::Uniform,
-        ..config.clone()
-    };
-    for (title, config) in [
-        ("scene", &config),
-        ("scene, uniform start (the paper's)", &uniform),
-    ] {
-        header(title);
-        for (name, truth) in &scenes {
-            print_row(name, &trials(seeds, &|_| truth.clone(), &kinect, config));
-        }
-    }
-
-    let boxes = |objects: usize| {
-        move |seed: u64| {
-            RandomScene {
-                objects,
-                geometries: vec!["block-6cm".into(), "colgate-box".into()],
-                random_yaw: false,
-                hold_probability: 0.0,
-                ..RandomScene::default()
-            }
-            .draw(
-                &GeometryDb::bundled(),
-                &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
-            )
-        }
-    };
-    header("random boxes");
-    for objects in 3..=5 {
-        print_row(
-            &format!("{objects} objects"),
-            &trials(random_seeds, &boxes(objects), &kinect, &config),
-        );
-    }
-    header("4 random boxes, noise");
-    for scale in [0.0, 1.0, 2.0, 4.0] {
-        let sensor = KinectNoise {
-            noise_scale: scale,
-            ..kinect
-        };
-        print_row(
-            &format!("{scale} × Kinect σ(z)"),
-            &trials(random_seeds, &boxes(4), &sensor, &config),
-        );
-    }
-}
-
-fn header(title: &str) {
-    println!();
-    println!("| {title} | MAP graph correct | median position error | median iterations | converged | median time |");
-    println!("|---|---:|---:|---:|---:|---:|");
-}
-
-fn print_row(name: &str, trials: &[Trial]) {
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-    };
-    let correct = trials.iter().filter(|t| t.correct).count();
-    let error = median(trials.iter().filter_map(|t| t.position_error).collect());
-    let iterations = median(trials.iter().map(|t| t.iterations as f64).collect());
-    let converged = trials.iter().filter(|t| t.converged).count();
-    let time = median(trials.iter().map(|t| t.seconds).collect());
-    println!(
-        "| {name} | {correct}/{} | {:.1} mm | {iterations} | {converged}/{} | {:.0} ms |",
-        trials.len(),
-        error * 1000.0,
-        trials.len(),
-        time * 1000.0
-    );
+        .collect()
 }

@@ -5,8 +5,8 @@
 
 mod common;
 
-use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
+use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{Pose2, BUNDLED_DOMAIN};

@@ -4,7 +4,8 @@
 
 mod common;
 
-use apf::filter::evaluation::{known_objects, simulated_observation, trial, working_model};
+use apf::eval::filter::{simulated_observation, trial};
+use apf::filter::known_objects;
 use apf::filter::{Action, Belief, FilterConfig, KnownObject, Model};
 use apf::geometry::GeometryDb;
 use apf::render::Renderer;
@@ -50,7 +51,7 @@ fn the_papers_scenes_are_estimated_correctly() {
             assert!(t.correct, "{name}, seed {seed}: wrong MAP graph ({t:?})");
             assert!(t.converged, "{name}, seed {seed}: did not converge ({t:?})");
         }
-        let error = median(trials.iter().filter_map(|t| t.position_error).collect());
+        let error = median(trials.iter().filter_map(|t| t.median_error()).collect());
         assert!(error <= 0.01, "{name}: median position error {error} m");
         let iterations = median(trials.iter().map(|t| t.iterations as f64).collect());
         assert!(iterations <= 10.0, "{name}: median {iterations} iterations");
@@ -245,7 +246,7 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
         config.downsample,
     )
     .expect("renders");
-    let model = working_model(
+    let model = Model::working(
         known_objects(&truth),
         vec!["pr2".into()],
         &database,

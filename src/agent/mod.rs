@@ -10,7 +10,6 @@
 pub mod act;
 pub mod goal;
 mod run;
-pub mod trial;
 mod world;
 
 pub use run::{run, AgentConfig, AgentError, Observer, RunOutcome, StepRecord, Task};

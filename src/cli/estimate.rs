@@ -2,7 +2,9 @@
 //! image; the MAP state as PDDL axioms, with a report.
 
 use super::exit;
-use apf::filter::{Belief, FilterConfig, Initialization, KnownObject, LikelihoodModel, Model};
+use apf::filter::{
+    FactoredBelief, FilterConfig, Fit, Initialization, KnownObject, LikelihoodModel, Model,
+};
 use apf::geometry::GeometryDb;
 use apf::pddl::{parse_problem, print_problem};
 use apf::render::Renderer;
@@ -171,15 +173,14 @@ pub fn run(request: &Request) -> u8 {
         Err(error) => return input_error(error),
     };
     let start = Instant::now();
-    let mut belief = match Belief::new(model, config.clone(), observed) {
+    let mut belief = match FactoredBelief::new(model, config.clone(), observed) {
         Ok(belief) => belief,
         Err(error) => return input_error(format!("{}: {error}", request.depth.display())),
     };
-    let graphs = belief.graphs().len();
-    let progress = ProgressBar::new(config.max_iterations as u64);
+    let progress = ProgressBar::new_spinner();
     progress.set_style(
-        ProgressStyle::with_template("{bar:30} iteration {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template("{spinner} assignment step {pos} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
     let estimate = belief.run(|stats| {
         progress.set_position(stats.iteration as u64);
@@ -192,7 +193,8 @@ pub fn run(request: &Request) -> u8 {
     });
     progress.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
-    let iterations = belief.history().len() - 1;
+    let iterations = belief.iterations();
+    let graphs = belief.graphs();
     let model = belief.model();
     let scene = Scene {
         name: "estimate".into(),
@@ -201,13 +203,16 @@ pub fn run(request: &Request) -> u8 {
     };
 
     println!(
-        "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({graphs} graph hypotheses{}, {:.2} s)",
+        "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignments tried, {:.2} s)",
         estimate.map_probability(),
         if estimate.converged { "converged" } else { "NOT converged" },
         if iterations == 1 { "" } else { "s" },
-        if belief.is_sampled() { ", sampled by MCMC" } else { "" },
+        belief.groups().len(),
+        if belief.groups().len() == 1 { "" } else { "s" },
+        belief.history().len().saturating_sub(1).max(1),
         seconds
     );
+    println!("{}", fit_line(&estimate.fit, request.downsample));
     print!("{}", scene_tree(&scene, &database));
     println!("world positions (mm, centre of the base) ± spread:");
     for object in estimate.objects.iter().filter(|o| {
@@ -240,12 +245,43 @@ pub fn run(request: &Request) -> u8 {
         }
         println!("report: {}", dir.display());
     }
+    if !estimate.fit.good {
+        eprintln!(
+            "error: the best estimate does not explain the image ({}); name the objects that are there, or check the camera and the depth units",
+            fit_line(&estimate.fit, request.downsample)
+        );
+        return exit::INVALID;
+    }
     exit::SUCCESS
+}
+
+/// The fit in one line; pixel boxes at the image's own resolution.
+fn fit_line(fit: &Fit, downsample: u32) -> String {
+    let mut line = format!(
+        "fit: {:.1}% of {} valid pixels explained within 3σ{}",
+        fit.explained * 100.0,
+        fit.valid,
+        if fit.good { " (good)" } else { " (POOR)" }
+    );
+    if let Some(region) = &fit.residual {
+        let [u0, v0, u1, v1] = region.bounds.map(|b| b * downsample);
+        let [x, y, z] = region.world.map(|c| c * 1000.0);
+        line.push_str(&format!(
+            "; largest unexplained region: pixels ({u0}, {v0})–({u1}, {v1}), {:.1} cm² around ({x:.0}, {y:.0}, {z:.0}) mm, {}",
+            region.area * 1e4,
+            if region.missing_object {
+                "something there the estimate lacks"
+            } else {
+                "the estimate puts something where the camera sees farther"
+            }
+        ));
+    }
+    line
 }
 
 fn write_report(
     dir: &Path,
-    belief: &Belief,
+    belief: &FactoredBelief,
     scene: &Scene,
     database: &GeometryDb,
     estimate: &apf::filter::Estimate,
@@ -265,6 +301,10 @@ fn write_report(
         "map": SceneReport::new(scene, database, violations(&scene.graph, database, &Default::default())),
         "map_probability": estimate.map_probability(),
         "converged": estimate.converged,
+        "settled": estimate.settled,
+        "fit": estimate.fit,
+        "groups": belief.groups().len(),
+        "assignment": belief.assignment(),
         "spread": estimate.spread,
         "objects": estimate.objects,
         "posterior": estimate.posterior,
@@ -275,7 +315,7 @@ fn write_report(
         "estimate.json",
         serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?,
     )?;
-    let observed = belief.likelihood().observation();
+    let observed = belief.observation();
     let rendered = belief.model().renderer.render_scene(&scene.graph, database);
     observed
         .write_preview(&dir.join("observed.png"))

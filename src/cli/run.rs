@@ -3,8 +3,8 @@
 
 use super::exit;
 use super::scene::{load_scene, Loaded, SceneSource};
-use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
+use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_problem;
 use apf::report::height_picture;

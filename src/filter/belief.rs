@@ -2,6 +2,7 @@
 //! resample and diffuse — until converged; predict applies an action, observe takes a new image.
 
 use super::estimate::{estimate, graph_masses, Estimate};
+use super::fit::Fit;
 use super::hypotheses::{enumerate, flat, propose, Parent, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
@@ -16,8 +17,15 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
+/// The temperature before the first measurement, when it is measured.
+const INITIAL_TEMPERATURE: f64 = 10.0;
+
 /// Iterations during which every graph keeps `particles_per_graph` particles.
 const BURN_IN: usize = 5;
+
+/// Graphs whose tempered log-evidence trails the best by more than this are dropped after
+/// burn-in.
+const PRUNE: f64 = 30.0;
 
 /// Iterations run at least after a new observation.
 const AFTER_OBSERVATION: usize = 3;
@@ -65,6 +73,8 @@ pub struct Belief {
     /// The convergence test of the last recorded estimate, while nothing has changed since.
     converged: Option<bool>,
     history: Vec<IterationStats>,
+    /// What log-likelihoods are divided by (see [`FilterConfig::temperature`]).
+    temperature: f64,
 }
 
 impl Belief {
@@ -77,7 +87,9 @@ impl Belief {
     ) -> Result<Belief, LikelihoodError> {
         let likelihood = Likelihood::new(config.likelihood, observation, &model.renderer)?;
         let points = ObservedPoints::new(likelihood.observation(), &model);
+        let temperature = config.temperature.unwrap_or(INITIAL_TEMPERATURE);
         let mut belief = Belief {
+            temperature,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             model,
             config,
@@ -136,15 +148,29 @@ impl Belief {
         &self.likelihood
     }
 
-    /// The current estimate.
+    /// The current estimate, with its fit to the observation (converged only when good).
     pub fn estimate(&self) -> Estimate {
         let convergence = self.config.convergence;
-        estimate(
+        let mut estimate = estimate(
             &self.graphs,
             &self.model,
             convergence.map_mass,
             convergence.pose_std,
-            self.config.temperature,
+            self.temperature,
+        );
+        estimate.fit = self.fit(&estimate);
+        estimate.settled = estimate.converged;
+        estimate.converged &= estimate.fit.good;
+        estimate
+    }
+
+    /// How well an estimate's mean poses explain the observation.
+    pub fn fit(&self, estimate: &Estimate) -> Fit {
+        Fit::of_estimate(
+            &self.model,
+            estimate,
+            self.likelihood.observation(),
+            self.config.likelihood.model_sigma(),
         )
     }
 
@@ -410,7 +436,7 @@ impl Belief {
 
     /// The most likely graph's structure and its most likely particle.
     fn best_particle(&self) -> Option<(Structure, Particle)> {
-        let masses = graph_masses(&self.graphs, self.config.temperature);
+        let masses = graph_masses(&self.graphs, self.temperature);
         let (index, _) = masses
             .iter()
             .enumerate()
@@ -451,7 +477,7 @@ impl Belief {
                 || (model.renderer.workspace(), Vec::new(), Vec::new()),
                 |(workspace, world, placements), particle: &mut Particle| {
                     model.world_poses(structure, &particle.poses, world);
-                    if model.collides(world) {
+                    if !model.admissible(world) {
                         particle.log_likelihood = f64::NEG_INFINITY;
                         return;
                     }
@@ -462,23 +488,45 @@ impl Belief {
             );
             graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
         }
+        if self.config.temperature.is_none() {
+            self.temperature = self.measured_temperature();
+        }
+    }
+
+    /// The correlation factor of the most likely graph's best particle's residual.
+    fn measured_temperature(&self) -> f64 {
+        let Some((structure, particle)) = self.best_particle() else {
+            return self.temperature;
+        };
+        let (mut world, mut placements) = (Vec::new(), Vec::new());
+        self.model
+            .world_poses(&structure, &particle.poses, &mut world);
+        self.model.placements(&world, &mut placements);
+        let mut workspace = self.model.renderer.workspace();
+        self.model.renderer.render(&placements, &mut workspace);
+        self.likelihood.correlation_factor(&workspace)
+    }
+
+    /// What log-likelihoods are divided by now.
+    pub fn temperature(&self) -> f64 {
+        self.temperature
     }
 
     /// Shares the particles out by posterior (with the floor), then resamples each graph
     /// systematically when its effective sample size is below half or its share changed.
     fn resample(&mut self) {
-        let masses = graph_masses(&self.graphs, self.config.temperature);
         let per_graph = self.config.particles_per_graph;
-        let total = per_graph * self.graphs.len();
         let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
         // Burn-in: every graph keeps its full share until its cloud has had a few iterations
         // to find its own optimum; only then does the posterior move particles between graphs.
         let counts = if self.iteration <= BURN_IN {
             vec![per_graph; self.graphs.len()]
         } else {
-            allocate(&masses, total, floor)
+            self.prune();
+            let masses = graph_masses(&self.graphs, self.temperature);
+            allocate(&masses, per_graph * self.graphs.len(), floor)
         };
-        let temperature = self.config.temperature.max(1e-9);
+        let temperature = self.temperature.max(1e-9);
         for (graph, count) in self.graphs.iter_mut().zip(counts) {
             let weights = normalized(
                 &graph
@@ -498,6 +546,25 @@ impl Belief {
             graph
                 .particles
                 .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+        }
+    }
+
+    /// After burn-in, graphs whose tempered evidence trails the best by more than [`PRUNE`]
+    /// (a posterior share below 10⁻¹³) leave the belief: their particles would only measure
+    /// what is already decided. Sampled beliefs retire graphs by MCMC instead.
+    fn prune(&mut self) {
+        if self.sampled || self.graphs.len() < 2 {
+            return;
+        }
+        let temperature = self.temperature.max(1e-9);
+        let best = self
+            .graphs
+            .iter()
+            .map(|g| g.log_evidence / temperature)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if best.is_finite() {
+            self.graphs
+                .retain(|g| g.log_evidence / temperature >= best - PRUNE);
         }
     }
 
@@ -530,7 +597,7 @@ impl Belief {
     /// graph drawn by posterior mass — take their place, to compete by their evidence.
     fn mcmc_step(&mut self) {
         let database = database_of(&self.model);
-        let masses = graph_masses(&self.graphs, self.config.temperature);
+        let masses = graph_masses(&self.graphs, self.temperature);
         let mut order: Vec<usize> = (0..self.graphs.len()).collect();
         order.sort_by(|a, b| masses[*a].total_cmp(&masses[*b]));
         let retire: Vec<usize> = order
@@ -573,12 +640,12 @@ impl Belief {
 
     /// The convergence test, from the last recorded estimate when it is current.
     fn is_converged(&self) -> bool {
-        self.converged.unwrap_or_else(|| self.estimate().converged)
+        self.converged.unwrap_or_else(|| self.estimate().settled)
     }
 
     fn record(&mut self, start: Instant, diffusion: f64) -> IterationStats {
         let estimate = self.estimate();
-        self.converged = Some(estimate.converged);
+        self.converged = Some(estimate.settled);
         let stats = IterationStats {
             iteration: self.iteration,
             map_class: estimate.map_class().to_string(),

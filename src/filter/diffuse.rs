@@ -40,7 +40,7 @@ pub fn diffuse(
     }
     let mut world = Vec::new();
     model.world_poses(structure, &particle.poses, &mut world);
-    if model.collides(&world) {
+    if !model.admissible(&world) {
         particle.poses = before;
     }
 }

@@ -1,6 +1,7 @@
 //! Estimation: the posterior over graph classes, the MAP graph with its poses and their spread,
 //! and the convergence test; the MAP state as a scene graph, ready to write as PDDL axioms.
 
+use super::fit::Fit;
 use super::hypotheses::{Parent, Structure};
 use super::model::Model;
 use super::resample::normalized;
@@ -34,10 +35,30 @@ pub struct ObjectEstimate {
     pub pose: Pose2,
     /// The mean world position of its base (metres).
     pub world: [f64; 3],
-    /// The spread of its world position over the more likely half of the MAP graph's
-    /// particles: √(var x + var y), metres.
+    /// The covariance of its world position (x, y) under the posterior within the MAP graph:
+    /// `[var x, cov xy, var y]`, m², with a floor of (1.5 mm)² per axis for what the particles
+    /// cannot resolve.
+    pub covariance: [f64; 3],
+    /// √(var x + var y), metres.
     pub spread: f64,
 }
+
+impl ObjectEstimate {
+    /// Whether the world point (x, y) lies in the estimate's 95% interval: the ellipse of
+    /// squared Mahalanobis distance χ²₂(0.95) = 5.991 around its position.
+    pub fn interval_covers(&self, x: f64, y: f64) -> bool {
+        let [a, b, c] = self.covariance;
+        let det = a * c - b * b;
+        if det <= 0.0 {
+            return false;
+        }
+        let (dx, dy) = (x - self.world[0], y - self.world[1]);
+        (c * dx * dx - 2.0 * b * dx * dy + a * dy * dy) / det <= 5.991
+    }
+}
+
+/// The variance floor per axis, m²: what diffusion's 1 mm steps and the renderer's pixels leave.
+const VARIANCE_FLOOR: f64 = 0.0015 * 0.0015;
 
 /// The filter's answer.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -51,7 +72,12 @@ pub struct Estimate {
     pub structure: Structure,
     /// The largest object spread (metres).
     pub spread: f64,
-    /// Whether the convergence test holds.
+    /// How well the MAP estimate explains the observation.
+    pub fit: Fit,
+    /// Whether the belief has settled: the MAP class probable and every spread small.
+    pub settled: bool,
+    /// Whether the convergence test holds (the MAP class probable, every spread small, and the
+    /// fit good).
     pub converged: bool,
 }
 
@@ -142,46 +168,20 @@ pub fn estimate(
         .collect();
     posterior.sort_by(|a, b| b.1.probability.total_cmp(&a.1.probability));
     let map = &graphs[posterior[0].0];
+    // The posterior within the graph is the tempered likelihood, as for the graphs: its mean
+    // is the estimate and its covariance the interval.
     let weights = normalized(
         &map.particles
             .iter()
-            .map(|p| p.log_likelihood)
+            .map(|p| p.log_likelihood / temperature.max(1e-9))
             .collect::<Vec<_>>(),
     );
     let n = model.objects.len();
     let mut mean = vec![Pose2::default(); n];
-    // The weighted mean is the estimate. The spread is the cloud's own, over its more likely
-    // half: an image's many pixels make one measurement's weights nearly degenerate (a
-    // weighted spread would be zero from the start), and the less likely half holds the
-    // particles just drawn afresh to explore.
-    let mut ranked: Vec<f64> = map.particles.iter().map(|p| p.log_likelihood).collect();
-    ranked.sort_by(|a, b| b.total_cmp(a));
-    let cut = ranked
-        .get(ranked.len().saturating_sub(1) / 2)
-        .copied()
-        .unwrap_or(f64::NEG_INFINITY);
-    let bulk = map
-        .particles
-        .iter()
-        .filter(|p| p.log_likelihood >= cut)
-        .count()
-        .max(1) as f64;
-    let shares: Vec<f64> = map
-        .particles
-        .iter()
-        .map(|p| {
-            if p.log_likelihood >= cut {
-                1.0 / bulk
-            } else {
-                0.0
-            }
-        })
-        .collect();
     let mut world_mean = vec![[0.0f64; 3]; n];
-    let mut cloud_mean = vec![[0.0f64; 2]; n];
-    let mut cloud_square = vec![[0.0f64; 2]; n];
+    let mut square = vec![[0.0f64; 3]; n];
     let mut world = Vec::new();
-    for ((particle, w), share) in map.particles.iter().zip(&weights).zip(&shares) {
+    for (particle, w) in map.particles.iter().zip(&weights) {
         model.world_poses(&map.structure, &particle.poses, &mut world);
         for i in 0..n {
             mean[i].x += w * particle.poses[i].x;
@@ -192,18 +192,20 @@ pub fn estimate(
                 world_mean[i][0] += w * t.x;
                 world_mean[i][1] += w * t.y;
                 world_mean[i][2] += w * t.z;
-                cloud_mean[i][0] += *share * t.x;
-                cloud_mean[i][1] += *share * t.y;
-                cloud_square[i][0] += *share * t.x * t.x;
-                cloud_square[i][1] += *share * t.y * t.y;
+                square[i][0] += w * t.x * t.x;
+                square[i][1] += w * t.x * t.y;
+                square[i][2] += w * t.y * t.y;
             }
         }
     }
     let objects: Vec<ObjectEstimate> = (0..n)
         .map(|i| {
-            let [mx, my] = cloud_mean[i];
-            let variance =
-                (cloud_square[i][0] - mx * mx).max(0.0) + (cloud_square[i][1] - my * my).max(0.0);
+            let [mx, my, _] = world_mean[i];
+            let covariance = [
+                (square[i][0] - mx * mx).max(0.0) + VARIANCE_FLOOR,
+                square[i][1] - mx * my,
+                (square[i][2] - my * my).max(0.0) + VARIANCE_FLOOR,
+            ];
             let (parent, relation) = match map.structure.parents[i] {
                 Parent::Absent => (None, None),
                 Parent::Table => (Some("table".to_string()), Some(Relation::On)),
@@ -217,7 +219,8 @@ pub fn estimate(
                 relation,
                 pose: mean[i],
                 world: world_mean[i],
-                spread: variance.sqrt(),
+                covariance,
+                spread: (covariance[0] + covariance[2]).sqrt(),
             }
         })
         .collect();
@@ -233,6 +236,8 @@ pub fn estimate(
         objects,
         structure: map.structure.clone(),
         spread,
+        fit: Fit::unknown(),
+        settled: probability >= map_mass && spread <= pose_std,
         converged: probability >= map_mass && spread <= pose_std,
     }
 }

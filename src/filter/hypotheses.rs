@@ -9,6 +9,7 @@
 //! moves instead (move a subtree, swap two objects, add or remove an optional object).
 
 use crate::geometry::{Geometry, GeometryDb};
+use crate::scene::{NodeKind, Relation, SceneGraph};
 use rand::{Rng, RngExt};
 use std::collections::BTreeMap;
 
@@ -186,6 +187,11 @@ impl Structure {
             let Some(child) = geometry(i) else {
                 return false;
             };
+            // Containers stand on the table: a bowl or tray on (or in) another object is not a
+            // tabletop arrangement, and allowing it lets a container's walls "explain" a stack.
+            if child.is_container() && matches!(parent, Parent::On(_) | Parent::In(_)) {
+                return false;
+            }
             match *parent {
                 Parent::On(p) if p == i || geometry(p).is_none_or(|g| g.top.is_none()) => {
                     return false;
@@ -221,6 +227,62 @@ impl Structure {
             }
         }
         self.is_tree()
+    }
+}
+
+/// The known objects of a scene, in name order (held ones marked held): what the filter is
+/// told about a scene whose arrangement it must find.
+pub fn known_objects(scene: &SceneGraph) -> Vec<KnownObject> {
+    scene
+        .objects()
+        .filter_map(|id| {
+            let NodeKind::Object { geometry, .. } = &scene.node(id).kind else {
+                return None;
+            };
+            let held_by = match scene.parent(id) {
+                Some((parent, Relation::Has)) => Some(scene.name(parent).to_string()),
+                _ => None,
+            };
+            Some(KnownObject {
+                name: scene.name(id).to_string(),
+                geometry: geometry.clone(),
+                optional: false,
+                held_by,
+            })
+        })
+        .collect()
+}
+
+/// The structure of a scene over `objects` (absent where the scene lacks an object).
+pub fn structure_of(scene: &SceneGraph, objects: &[KnownObject], robots: &[String]) -> Structure {
+    let index = |name: &str| objects.iter().position(|o| o.name == name);
+    Structure {
+        parents: objects
+            .iter()
+            .map(|object| {
+                let Some(id) = scene.find(&object.name) else {
+                    return Parent::Absent;
+                };
+                match scene.parent(id) {
+                    Some((parent, relation))
+                        if parent == scene.table() && relation == Relation::On =>
+                    {
+                        Parent::Table
+                    }
+                    Some((parent, Relation::On)) => {
+                        index(scene.name(parent)).map_or(Parent::Absent, Parent::On)
+                    }
+                    Some((parent, Relation::In)) => {
+                        index(scene.name(parent)).map_or(Parent::Absent, Parent::In)
+                    }
+                    Some((parent, Relation::Has)) => robots
+                        .iter()
+                        .position(|r| r == scene.name(parent))
+                        .map_or(Parent::Absent, Parent::Held),
+                    None => Parent::Absent,
+                }
+            })
+            .collect(),
     }
 }
 

@@ -107,7 +107,7 @@ pub fn initial_particles(
                     );
                 }
                 model.world_poses(structure, &poses, &mut world);
-                if !model.collides(&world) {
+                if model.admissible(&world) {
                     break;
                 }
             }
@@ -164,7 +164,7 @@ pub fn redraw_object(
             rng,
         );
         model.world_poses(structure, &particle.poses, &mut world);
-        if !model.collides(&world) {
+        if model.admissible(&world) {
             return;
         }
     }

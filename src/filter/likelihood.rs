@@ -27,9 +27,15 @@ pub enum LikelihoodModel {
         /// Largest difference counted, metres.
         cap: f64,
     },
-    /// Per pixel: (1 − outlier) · N(observed; rendered, σ(rendered)² + model_sigma²) + outlier /
-    /// range, with σ(z) the Kinect v1's axial noise.
+    /// Per pixel with a reading: (1 − missing) · (1 − outlier) · N(observed; rendered,
+    /// σ(rendered)² + model_sigma²) + outlier / range, with σ(z) the Kinect v1's axial noise;
+    /// a pixel without a reading where a surface is rendered scores log `missing` (a Kinect
+    /// drops some readings; many dropped where an object stands are unlikely), and 0 where
+    /// nothing is rendered either. So an object placed where the camera sees nothing — past the
+    /// table's edge, out of range — pays for every pixel it covers.
     Robust {
+        /// Probability that a rendered surface gives no reading.
+        missing: f64,
         /// Probability that a reading is unrelated to the rendered surface.
         outlier: f64,
         /// The range of an unrelated reading (metres): the uniform density is 1 / range.
@@ -40,9 +46,19 @@ pub enum LikelihoodModel {
 }
 
 impl LikelihoodModel {
-    /// The robust model with 10% outliers over the Kinect's 4.5 m range and 3 mm model error.
+    /// The model's own spread for what rendering gets wrong, metres (the fit's 3σ uses it).
+    pub fn model_sigma(&self) -> f64 {
+        match *self {
+            LikelihoodModel::Robust { model_sigma, .. } => model_sigma,
+            LikelihoodModel::SlidingWindowSsd { sigma, .. } => sigma,
+        }
+    }
+
+    /// The robust model with 10% outliers over the Kinect's 4.5 m range, 3 mm model error and
+    /// 5% dropped readings.
     pub fn robust() -> LikelihoodModel {
         LikelihoodModel::Robust {
+            missing: 0.05,
             outlier: 0.1,
             range: 4.5,
             model_sigma: 0.003,
@@ -132,6 +148,11 @@ impl Likelihood {
         &self.observation
     }
 
+    /// log p(z | x) of the empty table: the score of a hypothesis with no object in view.
+    pub fn background_total(&self) -> f64 {
+        self.background_total
+    }
+
     /// The model.
     pub fn model(&self) -> LikelihoodModel {
         self.model
@@ -153,6 +174,72 @@ impl Likelihood {
             change += row as f64;
         }
         self.background_total + change
+    }
+
+    /// How many pixels carry one independent pixel's evidence, measured on the residual of
+    /// the hypothesis last rendered into `workspace`: the integrated autocorrelation of the
+    /// standardized residual (observed − rendered)/σ inside the region of interest, along rows
+    /// and columns, (1 + 2 Σₖ ρᵤ(k)) · (1 + 2 Σₖ ρᵥ(k)) over lags 1–3 while positive. Dividing
+    /// log-likelihoods by it normalises them to effective independent pixels. At least 1; at
+    /// most 64; 1 when the region holds too few residuals to say.
+    pub fn correlation_factor(&self, workspace: &Workspace) -> f64 {
+        let roi = workspace.roi();
+        let (width, observed) = (self.observation.width() as usize, self.observation.data());
+        let rendered = workspace.depth().data();
+        let model_sigma = self.model.model_sigma();
+        let residual = |u: usize, v: usize| -> Option<f64> {
+            let index = v * width + u;
+            let (z, r) = (observed[index] as f64, rendered[index] as f64);
+            if z <= 0.0 || r <= 0.0 {
+                return None;
+            }
+            let sigma = (self.kinect.sigma(r).powi(2) + model_sigma * model_sigma).sqrt();
+            let e = (z - r) / sigma;
+            (e.abs() < 6.0).then_some(e)
+        };
+        let (u0, u1, v0, v1) = (
+            roi.u0 as usize,
+            roi.u1 as usize,
+            roi.v0 as usize,
+            roi.v1 as usize,
+        );
+        let mut energy = 0.0;
+        let mut count = 0usize;
+        let mut lags = [[0.0f64; 3]; 2];
+        for v in v0..v1 {
+            for u in u0..u1 {
+                let Some(e) = residual(u, v) else { continue };
+                energy += e * e;
+                count += 1;
+                for k in 1..=3 {
+                    if u + k < u1 {
+                        if let Some(f) = residual(u + k, v) {
+                            lags[0][k - 1] += e * f;
+                        }
+                    }
+                    if v + k < v1 {
+                        if let Some(f) = residual(u, v + k) {
+                            lags[1][k - 1] += e * f;
+                        }
+                    }
+                }
+            }
+        }
+        if count < 30 || energy <= 0.0 {
+            return 1.0;
+        }
+        let axis = |lag: &[f64; 3]| {
+            let mut sum = 0.0;
+            for value in lag {
+                let rho = value / energy;
+                if rho <= 0.0 {
+                    break;
+                }
+                sum += rho;
+            }
+            1.0 + 2.0 * sum
+        };
+        (axis(&lags[0]) * axis(&lags[1])).clamp(1.0, 64.0)
     }
 
     /// log p(z | x) of a whole rendered image, every pixel visited: what [`Likelihood::score`]
@@ -188,13 +275,18 @@ impl Likelihood {
         let observed = self.observation.data();
         match self.model {
             LikelihoodModel::Robust {
+                missing,
                 outlier,
                 range,
                 model_sigma,
             } => {
                 let z = observed[v * width + u];
                 if z <= 0.0 {
-                    return 0.0;
+                    return if rendered > 0.0 {
+                        (missing as f32).ln()
+                    } else {
+                        0.0
+                    };
                 }
                 let uniform = (outlier / range) as f32;
                 if rendered <= 0.0 {
@@ -205,7 +297,7 @@ impl Likelihood {
                 let d = z - rendered;
                 let gaussian = (-(d * d) / (2.0 * variance)).exp()
                     / (2.0 * std::f32::consts::PI * variance).sqrt();
-                ((1.0 - outlier as f32) * gaussian + uniform).ln()
+                ((1.0 - missing as f32) * (1.0 - outlier as f32) * gaussian + uniform).ln()
             }
             LikelihoodModel::SlidingWindowSsd { radius, sigma, cap } => {
                 let height = self.observation.height() as usize;

@@ -12,7 +12,9 @@
 mod belief;
 pub mod diffuse;
 pub mod estimate;
-pub mod evaluation;
+pub mod factored;
+pub mod fit;
+pub mod groups;
 pub mod hypotheses;
 pub mod initialize;
 pub mod likelihood;
@@ -22,7 +24,9 @@ pub mod resample;
 
 pub use belief::{Belief, IterationStats};
 pub use estimate::{Estimate, GraphPosterior, ObjectEstimate};
-pub use hypotheses::{KnownObject, Parent, Structure};
+pub use factored::{FactoredBelief, Slot};
+pub use fit::{Fit, Residual};
+pub use hypotheses::{known_objects, structure_of, KnownObject, Parent, Structure};
 pub use likelihood::{Likelihood, LikelihoodError, LikelihoodModel};
 pub use model::{Convergence, FilterConfig, Initialization, Model, ModelError};
 pub use predict::{Action, Destination};

@@ -6,7 +6,9 @@ use super::likelihood::LikelihoodModel;
 use crate::geometry::{collision, Geometry, GeometryDb, Rect2, SupportSurface};
 use crate::render::{MeshId, Placed, Renderer};
 use crate::scene::{Pose2, ValidityOptions};
+use crate::sensor::Camera;
 use nalgebra::{Isometry3, Point2, Point3, Vector2};
+use std::sync::Arc;
 
 /// How particles start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,10 +56,11 @@ pub struct FilterConfig {
     pub injection_decay: f64,
     /// Log-likelihoods are divided by this, for the weights within a graph and for the graph
     /// posterior: the per-pixel model treats pixels as independent, but what the model gets
-    /// wrong (mesh detail, pose steps, the median of downsampling) is spatially correlated, so
-    /// a patch of about this many pixels carries one pixel's worth of evidence. It also keeps a
-    /// cloud's diversity while it converges.
-    pub temperature: f64,
+    /// wrong (mesh detail, pose steps, the median of downsampling) is spatially correlated.
+    /// `None` (the default) measures it each iteration as the number of pixels that carry one
+    /// independent pixel's evidence, from the autocorrelation of the best hypothesis's residual
+    /// ([`super::Likelihood::correlation_factor`]); `Some(t)` fixes it.
+    pub temperature: Option<f64>,
     /// Whether yaw is estimated (else objects keep yaw 0, as in the paper).
     pub estimate_yaw: bool,
     /// Past this many labelled graphs, graphs are sampled by MCMC instead of enumerated.
@@ -88,7 +91,7 @@ impl Default for FilterConfig {
             diffusion_decay: 0.7,
             injection: 0.25,
             injection_decay: 0.7,
-            temperature: 10.0,
+            temperature: None,
             estimate_yaw: false,
             enumeration_budget: 20_000,
             sampled_graphs: 32,
@@ -123,6 +126,9 @@ pub struct Model {
     pub renderer: Renderer,
     /// The validity tolerances.
     pub validity: ValidityOptions,
+    /// Where the objects may be seen: per pixel of the working image, whether an object's
+    /// top may project there (a group's mask, [`super::groups`]); everywhere when `None`.
+    pub region: Option<Arc<Vec<bool>>>,
 }
 
 /// Why the filter could not be set up.
@@ -202,7 +208,42 @@ impl Model {
             table: Rect2::new(Point2::origin(), table_geometry.size.xy() / 2.0),
             renderer,
             validity,
+            region: None,
         })
+    }
+
+    /// The model of some of the objects (`members`, by index), seen only within `region`.
+    /// Held objects' robots stay; objects that rest on one outside `members` do not exist here.
+    pub fn restricted(&self, members: &[usize], region: Arc<Vec<bool>>) -> Model {
+        Model {
+            objects: members.iter().map(|i| self.objects[*i].clone()).collect(),
+            robots: self.robots.clone(),
+            geometries: members
+                .iter()
+                .map(|i| self.geometries[*i].clone())
+                .collect(),
+            meshes: members.iter().map(|i| self.meshes[*i]).collect(),
+            table_geometry: self.table_geometry.clone(),
+            table: self.table,
+            renderer: self.renderer.clone(),
+            validity: self.validity,
+            region: Some(region),
+        }
+    }
+
+    /// The model of `objects` for `camera` at `config`'s working resolution (the camera's
+    /// divided by `config.downsample`), on table geometry `table`.
+    pub fn working(
+        objects: Vec<KnownObject>,
+        robots: Vec<String>,
+        database: &GeometryDb,
+        table: &str,
+        camera: &Camera,
+        config: &FilterConfig,
+    ) -> Result<Model, ModelError> {
+        let renderer = Renderer::new(camera.downsampled(config.downsample), database, table)
+            .map_err(|_| ModelError::UnknownTable(table.to_string()))?;
+        Model::new(objects, robots, database, table, renderer, config.validity)
     }
 
     /// The surface object `i`'s children rest on for a parent link, in the parent's frame.
@@ -260,6 +301,37 @@ impl Model {
                 pose: pose.cast::<f32>(),
             })
         }));
+    }
+
+    /// Whether a sample may be a scene at all: no two objects interpenetrate, and every placed
+    /// object stands where the camera looks (the user named objects on the table it sees; an
+    /// object out of the image would explain nothing and cost nothing).
+    pub fn admissible(&self, world: &[Option<Isometry3<f64>>]) -> bool {
+        self.in_view(world) && !self.collides(world)
+    }
+
+    /// Whether the centre of every placed object's top projects into the image (and into
+    /// the model's region, if it has one).
+    pub fn in_view(&self, world: &[Option<Isometry3<f64>>]) -> bool {
+        let camera = self.renderer.camera();
+        let (width, height) = (
+            camera.intrinsics.width as f64,
+            camera.intrinsics.height as f64,
+        );
+        world.iter().enumerate().all(|(i, pose)| {
+            pose.is_none_or(|pose| {
+                camera
+                    .project(&self.top_centre(i, &pose))
+                    .is_some_and(|(u, v, _)| {
+                        let inside = u >= 0.0 && v >= 0.0 && u < width && v < height;
+                        inside
+                            && self
+                                .region
+                                .as_ref()
+                                .is_none_or(|mask| mask[v as usize * width as usize + u as usize])
+                    })
+            })
+        })
     }
 
     /// Whether two placed objects interpenetrate beyond the tolerance.

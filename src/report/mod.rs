@@ -3,10 +3,12 @@
 
 mod dot;
 mod plot;
+mod reliability;
 mod scene;
 mod tree;
 
 pub use dot::scene_dot;
 pub use plot::{convergence_plot, height_picture, residual_png, PlotError};
+pub use reliability::reliability_diagram;
 pub use scene::{ObjectReport, SceneReport, WorldPose};
 pub use tree::scene_tree;

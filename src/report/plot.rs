@@ -8,7 +8,7 @@ use std::sync::Once;
 /// DejaVu Sans (its licence beside it), so text draws without system font libraries.
 const FONT: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
 
-fn register_font() {
+pub(crate) fn register_font() {
     static REGISTER: Once = Once::new();
     REGISTER.call_once(|| {
         // The bundled font is valid TrueType; a failure would only mean unlabelled plots.

@@ -1,10 +1,9 @@
 //! One closed-loop run in the simulated world, judged against the ground truth: the harness the
 //! tests, `apf run` and `cargo run --release --example evaluate_agent` share.
 
-use super::goal::{fewest_actions, goal_holds_up_to_identical};
-use super::{run, AgentConfig, AgentError, Observer, RunOutcome, Task};
-use crate::filter::evaluation::known_objects;
-use crate::filter::KnownObject;
+use crate::agent::goal::{fewest_actions, goal_holds_up_to_identical};
+use crate::agent::{run, AgentConfig, AgentError, Observer, RunOutcome, Task};
+use crate::filter::{known_objects, KnownObject};
 use crate::geometry::GeometryDb;
 use crate::pddl::ast::Domain;
 use crate::scene::{write_problem, PoseFluents, Scene};

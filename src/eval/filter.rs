@@ -1,0 +1,338 @@
+//! The filter's evaluation harness: simulate a Kinect observation of a known scene, run the
+//! filter, and compare its MAP estimate with the truth — graph class, per-object position error
+//! under the best matching of interchangeable objects, whether each reported 95% interval
+//! covers the truth, the fit, iterations and time. [`Table`] sums trials up (medians and tails,
+//! calibration). Tests run it on a few seeds; `cargo run --release --example evaluate_filter`
+//! prints the full tables.
+
+use super::clutter::Arrangement;
+use crate::filter::{known_objects, structure_of, Estimate, FilterConfig, Model, ModelError};
+use crate::filter::{FactoredBelief, KnownObject, Parent};
+use crate::geometry::GeometryDb;
+use crate::render::Renderer;
+use crate::scene::SceneGraph;
+use crate::sensor::{Camera, DepthImage, KinectNoise};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The outcome of one estimate against the truth.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trial {
+    /// How many objects the scene holds.
+    pub objects: usize,
+    /// The arrangements the scene holds.
+    pub arrangements: Vec<Arrangement>,
+    /// The true graph class.
+    pub true_class: String,
+    /// The MAP graph class.
+    pub map_class: String,
+    /// Whether the MAP graph class is the true one.
+    pub correct: bool,
+    /// The MAP class's probability.
+    pub map_probability: f64,
+    /// Each present object's position error (metres), objects of one geometry matched to
+    /// minimize the total; empty when the graph is wrong.
+    pub errors: Vec<f64>,
+    /// For each of those objects, whether its reported 95% interval holds the truth.
+    pub covered: Vec<bool>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Whether the convergence test held at the end.
+    pub converged: bool,
+    /// The share of valid observed pixels the estimate explains.
+    pub explained: f64,
+    /// Wall-clock seconds of the whole estimate.
+    pub seconds: f64,
+}
+
+impl Trial {
+    /// The median of the per-object errors (`None` when the graph is wrong).
+    pub fn median_error(&self) -> Option<f64> {
+        let mut errors = self.errors.clone();
+        errors.sort_by(f64::total_cmp);
+        errors.get(errors.len() / 2).copied()
+    }
+}
+
+/// What `sensor` reports of `truth` (noise drawn from `seed`), downsampled to the working
+/// resolution: a simulated observation.
+pub fn simulated_observation(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    seed: u64,
+    downsample: u32,
+) -> Result<DepthImage, ModelError> {
+    let table = truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string();
+    let full =
+        Renderer::new(*camera, database, &table).map_err(|_| ModelError::UnknownTable(table))?;
+    Ok(sensor
+        .apply(&full.render_scene(truth, database), camera, seed)
+        .downsampled(downsample))
+}
+
+/// Simulates an observation of `truth` through `sensor` (noise drawn from `seed`), estimates
+/// the scene with `config`, and scores the estimate.
+pub fn trial(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    config: &FilterConfig,
+    seed: u64,
+) -> Result<Trial, ModelError> {
+    let table = truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string();
+    let observation =
+        simulated_observation(truth, database, camera, sensor, seed, config.downsample)?;
+    let objects = known_objects(truth);
+    let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();
+    let model = Model::working(
+        objects.clone(),
+        robots.clone(),
+        database,
+        &table,
+        camera,
+        config,
+    )?;
+    let start = Instant::now();
+    let config = FilterConfig {
+        seed,
+        ..config.clone()
+    };
+    let mut belief =
+        FactoredBelief::new(model, config, observation).map_err(|_| ModelError::NoObjects)?;
+    let estimate = belief.run(|_| {});
+    let seconds = start.elapsed().as_secs_f64();
+    let true_class = structure_of(truth, &objects, &robots).class_key(&objects);
+    let correct = estimate.map_class() == true_class;
+    let (errors, covered) = if correct {
+        matched_errors(truth, database, &objects, &estimate)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Ok(Trial {
+        objects: objects.len(),
+        arrangements: Vec::new(),
+        map_class: estimate.map_class().to_string(),
+        true_class,
+        correct,
+        map_probability: estimate.map_probability(),
+        errors,
+        covered,
+        iterations: belief.iterations(),
+        converged: estimate.converged,
+        explained: estimate.fit.explained,
+        seconds,
+    })
+}
+
+/// Each present object's error and whether its 95% interval covers the truth, under the
+/// matching of same-geometry objects (by permutation within each geometry) that minimizes the
+/// total error.
+fn matched_errors(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    objects: &[KnownObject],
+    estimate: &Estimate,
+) -> (Vec<f64>, Vec<bool>) {
+    let truth_world: Vec<Option<[f64; 3]>> = objects
+        .iter()
+        .map(|o| {
+            let id = truth.find(&o.name)?;
+            if truth.is_held(id) {
+                return None;
+            }
+            let t = truth.world_pose(id, database)?.translation.vector;
+            Some([t.x, t.y, t.z])
+        })
+        .collect();
+    let present = |p: &Parent| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_));
+    let distance = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let (mut errors, mut covered) = (Vec::new(), Vec::new());
+    let mut geometries: Vec<&str> = objects.iter().map(|o| o.geometry.as_str()).collect();
+    geometries.sort();
+    geometries.dedup();
+    for geometry in geometries {
+        let members: Vec<usize> = (0..objects.len())
+            .filter(|i| objects[*i].geometry == geometry)
+            .collect();
+        let truths: Vec<[f64; 3]> = members.iter().filter_map(|i| truth_world[*i]).collect();
+        let guesses: Vec<usize> = members
+            .iter()
+            .copied()
+            .filter(|i| present(&estimate.structure.parents[*i]))
+            .collect();
+        let mut best: Option<(f64, Vec<(f64, bool)>)> = None;
+        permutations(guesses.len(), &mut |order| {
+            let pairs: Vec<(f64, bool)> = truths
+                .iter()
+                .zip(order)
+                .map(|(t, g)| {
+                    let guess = &estimate.objects[guesses[*g]];
+                    (distance(*t, guess.world), guess.interval_covers(t[0], t[1]))
+                })
+                .collect();
+            let total: f64 = pairs.iter().map(|p| p.0).sum();
+            if best.as_ref().is_none_or(|(b, _)| total < *b) {
+                best = Some((total, pairs));
+            }
+        });
+        for (error, inside) in best.map(|(_, pairs)| pairs).unwrap_or_default() {
+            errors.push(error);
+            covered.push(inside);
+        }
+    }
+    (errors, covered)
+}
+
+fn permutations(n: usize, visit: &mut impl FnMut(&[usize])) {
+    fn recurse(order: &mut Vec<usize>, used: &mut Vec<bool>, visit: &mut impl FnMut(&[usize])) {
+        if order.len() == used.len() {
+            visit(order);
+            return;
+        }
+        for i in 0..used.len() {
+            if !used[i] {
+                used[i] = true;
+                order.push(i);
+                recurse(order, used, visit);
+                order.pop();
+                used[i] = false;
+            }
+        }
+    }
+    recurse(&mut Vec::new(), &mut vec![false; n], visit);
+}
+
+/// One row of an evaluation table: trials summed up, medians and tails.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    /// What the row is.
+    pub name: String,
+    /// Trials.
+    pub trials: usize,
+    /// Trials whose MAP graph is right.
+    pub correct: usize,
+    /// Position error over every object of the right graphs: median, 90th percentile, max (m).
+    pub error: [f64; 3],
+    /// The share of objects whose 95% interval covers the truth.
+    pub coverage: f64,
+    /// Iterations: median, 90th percentile, max.
+    pub iterations: [f64; 3],
+    /// Seconds per estimate: median, 90th percentile, max.
+    pub seconds: [f64; 3],
+    /// Trials that converged.
+    pub converged: usize,
+}
+
+impl Row {
+    /// The row of `trials`.
+    pub fn new(name: &str, trials: &[&Trial]) -> Row {
+        let errors: Vec<f64> = trials.iter().flat_map(|t| t.errors.clone()).collect();
+        let covered: Vec<bool> = trials.iter().flat_map(|t| t.covered.clone()).collect();
+        Row {
+            name: name.to_string(),
+            trials: trials.len(),
+            correct: trials.iter().filter(|t| t.correct).count(),
+            error: tails(errors),
+            coverage: covered.iter().filter(|c| **c).count() as f64 / covered.len().max(1) as f64,
+            iterations: tails(trials.iter().map(|t| t.iterations as f64).collect()),
+            seconds: tails(trials.iter().map(|t| t.seconds).collect()),
+            converged: trials.iter().filter(|t| t.converged).count(),
+        }
+    }
+
+    /// The Markdown table header rows.
+    pub fn header(title: &str) -> String {
+        format!(
+            "| {title} | MAP graph right | position error median / p90 / max | 95% interval covers | iterations median / p90 | converged | time median / p90 / max |\n|---|---:|---:|---:|---:|---:|---:|"
+        )
+    }
+
+    /// The row as Markdown.
+    pub fn markdown(&self) -> String {
+        let mm = |m: f64| m * 1000.0;
+        format!(
+            "| {} | {}/{} ({:.0}%) | {:.1} / {:.1} / {:.1} mm | {:.0}% | {:.0} / {:.0} | {}/{} | {:.2} / {:.2} / {:.2} s |",
+            self.name,
+            self.correct,
+            self.trials,
+            100.0 * self.correct as f64 / self.trials.max(1) as f64,
+            mm(self.error[0]),
+            mm(self.error[1]),
+            mm(self.error[2]),
+            100.0 * self.coverage,
+            self.iterations[0],
+            self.iterations[1],
+            self.converged,
+            self.trials,
+            self.seconds[0],
+            self.seconds[1],
+            self.seconds[2],
+        )
+    }
+}
+
+/// Median, 90th percentile and maximum (NaN for none).
+pub fn tails(mut values: Vec<f64>) -> [f64; 3] {
+    if values.is_empty() {
+        return [f64::NAN; 3];
+    }
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    [at(0.5), at(0.9), values[values.len() - 1]]
+}
+
+/// Calibration of the reported MAP probabilities: per bin of probability (10 bins), how many
+/// estimates fell in it and how many of those were right.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Calibration {
+    /// Per bin: estimates, right ones, mean reported probability.
+    pub bins: Vec<(usize, usize, f64)>,
+    /// Expected calibration error: Σ (n_b / n) · |accuracy_b − confidence_b|.
+    pub expected_error: f64,
+    /// Estimates reported with p ≥ 0.99, and how many of them were right.
+    pub confident: (usize, usize),
+}
+
+impl Calibration {
+    /// The calibration of `trials`.
+    pub fn new(trials: &[&Trial]) -> Calibration {
+        let mut bins = vec![(0usize, 0usize, 0.0f64); 10];
+        for t in trials {
+            let b = ((t.map_probability * 10.0) as usize).min(9);
+            bins[b].0 += 1;
+            bins[b].1 += usize::from(t.correct);
+            bins[b].2 += t.map_probability;
+        }
+        for bin in &mut bins {
+            bin.2 /= bin.0.max(1) as f64;
+        }
+        let n = trials.len().max(1) as f64;
+        let expected_error = bins
+            .iter()
+            .filter(|b| b.0 > 0)
+            .map(|(count, right, confidence)| {
+                *count as f64 / n * (*right as f64 / *count as f64 - confidence).abs()
+            })
+            .sum();
+        let sure: Vec<&&Trial> = trials
+            .iter()
+            .filter(|t| t.map_probability >= 0.99)
+            .collect();
+        Calibration {
+            bins,
+            expected_error,
+            confident: (sure.len(), sure.iter().filter(|t| t.correct).count()),
+        }
+    }
+}

@@ -1,0 +1,636 @@
+//! The factored belief: one belief per group of objects that can interact, combined as a
+//! product — what keeps scenes of many objects tractable.
+//!
+//! The image is split into groups ([`super::groups`]: connected regions of readings above the
+//! table, grown by a margin, merged where they touch). A hypothesis is then an *assignment* of
+//! every known object to a group (or absent, for optional objects; held objects are in the
+//! hand), and per group a scene graph with poses of its objects. Each group's objects are scored
+//! on the image as the group sees it (its own pixels observed, all others the empty table), so
+//! for hypotheses whose objects render inside their group's mask the joint log-likelihood is a
+//! sum over groups and the posterior a product: exact, at a cost that grows with the largest
+//! group, not with the scene. Per group and multiset of geometries, a [`Belief`] runs to
+//! convergence (cached: identical objects are interchangeable, so the multiset is what counts);
+//! its tempered marginal likelihood scores the assignment. The assignment starts from the
+//! observed volume of each group (big objects to big groups), then improves by moving one object
+//! to another group or swapping two of different geometry, while the total evidence rises. The
+//! posterior over the assignments explored, times each group's posterior over its graphs, is
+//! the reported belief; the fit of the combined MAP is measured on the whole image.
+
+use super::belief::IterationStats;
+use super::estimate::{Estimate, GraphPosterior, ObjectEstimate};
+use super::fit::Fit;
+use super::groups::{find_groups, Group};
+use super::hypotheses::{Parent, Structure};
+use super::likelihood::{Likelihood, LikelihoodError};
+use super::model::{FilterConfig, Model};
+use super::resample::normalized;
+use super::Belief;
+use crate::sensor::DepthImage;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Where an assignment puts an object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Slot {
+    /// In group `g`.
+    Group(usize),
+    /// Not in the scene (optional objects only).
+    Absent,
+    /// In a hand (known from proprioception).
+    Held,
+}
+
+/// One group's belief for one multiset of geometries.
+struct Evaluated {
+    belief: Belief,
+    estimate: Estimate,
+    /// The tempered log marginal likelihood of the group's image under these objects.
+    evidence: f64,
+}
+
+/// The belief over scene graphs, factored over groups.
+pub struct FactoredBelief {
+    model: Model,
+    config: FilterConfig,
+    observation: DepthImage,
+    groups: Vec<Group>,
+    regions: Vec<Arc<Vec<bool>>>,
+    assignment: Vec<Slot>,
+    /// Per group and sorted geometry list, the evaluated belief.
+    cache: HashMap<(usize, Vec<String>), Evaluated>,
+    /// Every assignment explored (canonical: per group, its sorted geometries) and its
+    /// total evidence.
+    explored: Vec<(Vec<Vec<String>>, Vec<Slot>, f64)>,
+    /// Each group's log-likelihood with no object in it.
+    empty: Vec<f64>,
+    history: Vec<IterationStats>,
+    estimate: Option<Estimate>,
+}
+
+impl FactoredBelief {
+    /// The belief over `model`'s objects given `observation` (at the working resolution).
+    pub fn new(
+        model: Model,
+        config: FilterConfig,
+        observation: DepthImage,
+    ) -> Result<FactoredBelief, LikelihoodError> {
+        // The whole image's likelihood checks the observation once, for every group.
+        let whole = Likelihood::new(config.likelihood, observation.clone(), &model.renderer)?;
+        let mut groups = find_groups(whole.observation(), &model);
+        if groups.is_empty() {
+            // Nothing above the table: whatever is there is hidden or absent; one group over
+            // the whole image keeps every reading.
+            groups.push(Group {
+                mask: vec![true; observation.data().len()],
+                object_pixels: 0,
+                volume: 0.0,
+                height: 0.0,
+            });
+        }
+        let regions: Vec<Arc<Vec<bool>>> =
+            groups.iter().map(|g| Arc::new(g.mask.clone())).collect();
+        let background = model.renderer.background();
+        let empty = groups
+            .iter()
+            .map(|g| {
+                let seen = g.observation(&observation, background);
+                Likelihood::new(config.likelihood, seen, &model.renderer)
+                    .map(|l| l.background_total())
+                    .unwrap_or(0.0)
+            })
+            .collect();
+        let assignment = initial_assignment(&model, &groups);
+        Ok(FactoredBelief {
+            model,
+            config,
+            observation,
+            groups,
+            regions,
+            assignment,
+            cache: HashMap::new(),
+            explored: Vec::new(),
+            empty,
+            history: Vec::new(),
+            estimate: None,
+        })
+    }
+
+    /// The fixed part of the world.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The groups found in the image.
+    pub fn groups(&self) -> &[Group] {
+        &self.groups
+    }
+
+    /// The current assignment of objects to groups.
+    pub fn assignment(&self) -> &[Slot] {
+        &self.assignment
+    }
+
+    /// One record per step of the search (each assignment evaluated), the combined estimate's
+    /// statistics at that step.
+    pub fn history(&self) -> &[IterationStats] {
+        &self.history
+    }
+
+    /// Filter iterations run in all groups' beliefs.
+    pub fn iterations(&self) -> usize {
+        self.cache
+            .values()
+            .map(|e| e.belief.history().len().saturating_sub(1))
+            .sum()
+    }
+
+    /// Graph hypotheses held in all groups' beliefs for the current assignment.
+    pub fn graphs(&self) -> usize {
+        self.members_by_group()
+            .iter()
+            .enumerate()
+            .filter_map(|(g, members)| self.cache.get(&self.key(g, members)))
+            .map(|e| e.belief.graphs().len())
+            .sum()
+    }
+
+    /// The observation, at the working resolution.
+    pub fn observation(&self) -> &DepthImage {
+        &self.observation
+    }
+
+    /// Searches assignments and runs every group's belief to convergence; `progress` sees each
+    /// step. Returns the combined estimate.
+    pub fn run(&mut self, mut progress: impl FnMut(&IterationStats)) -> Estimate {
+        let start = Instant::now();
+        let mut best = self.total_evidence(&self.assignment.clone());
+        self.record(start, &mut progress);
+        let budget = 4 + 2 * self.model.objects.len();
+        let mut evaluations = 0;
+        'search: while evaluations < budget {
+            for candidate in self.neighbours() {
+                let fresh = self.unevaluated(&candidate);
+                let evidence = self.total_evidence(&candidate);
+                evaluations += fresh;
+                if evidence > best + 1e-9 {
+                    best = evidence;
+                    self.assignment = candidate;
+                    self.record(start, &mut progress);
+                    continue 'search;
+                }
+                if evaluations >= budget {
+                    break 'search;
+                }
+            }
+            break;
+        }
+        self.record(start, &mut progress);
+        self.estimate.clone().unwrap_or_else(|| self.combine())
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> Estimate {
+        self.estimate.clone().unwrap_or_else(|| self.combine())
+    }
+
+    fn record(&mut self, start: Instant, progress: &mut impl FnMut(&IterationStats)) {
+        let estimate = self.combine();
+        let stats = IterationStats {
+            iteration: self.history.len(),
+            map_class: estimate.map_class().to_string(),
+            map_probability: estimate.map_probability(),
+            spread: estimate.spread,
+            graphs: self.graphs(),
+            particles: self.graphs() * self.config.particles_per_graph,
+            diffusion: 0.0,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        progress(&stats);
+        self.history.push(stats);
+        self.estimate = Some(estimate);
+    }
+
+    /// Each group's members (global indices, sorted by geometry then index) under the current
+    /// assignment.
+    fn members_by_group(&self) -> Vec<Vec<usize>> {
+        members(&self.assignment, self.groups.len(), &self.model)
+    }
+
+    fn key(&self, group: usize, members: &[usize]) -> (usize, Vec<String>) {
+        (
+            group,
+            members
+                .iter()
+                .map(|i| self.model.objects[*i].geometry.clone())
+                .collect(),
+        )
+    }
+
+    /// How many group beliefs an assignment needs that are not evaluated yet.
+    fn unevaluated(&self, assignment: &[Slot]) -> usize {
+        members(assignment, self.groups.len(), &self.model)
+            .iter()
+            .enumerate()
+            .filter(|(g, m)| !m.is_empty() && !self.cache.contains_key(&self.key(*g, m)))
+            .count()
+    }
+
+    /// The total evidence of an assignment, evaluating the group beliefs it needs.
+    fn total_evidence(&mut self, assignment: &[Slot]) -> f64 {
+        let by_group = members(assignment, self.groups.len(), &self.model);
+        let mut total = 0.0;
+        for (g, members) in by_group.iter().enumerate() {
+            total += self.group_evidence(g, members);
+        }
+        let canonical: Vec<Vec<String>> = by_group
+            .iter()
+            .enumerate()
+            .map(|(g, m)| self.key(g, m).1)
+            .collect();
+        if !self.explored.iter().any(|(c, _, _)| *c == canonical) {
+            self.explored.push((canonical, assignment.to_vec(), total));
+        }
+        total
+    }
+
+    fn group_evidence(&mut self, group: usize, members: &[usize]) -> f64 {
+        if members.is_empty() {
+            return 0.0;
+        }
+        let key = self.key(group, members);
+        if let Some(evaluated) = self.cache.get(&key) {
+            return evaluated.evidence;
+        }
+        let model = self.model.restricted(members, self.regions[group].clone());
+        let observation =
+            self.groups[group].observation(&self.observation, self.model.renderer.background());
+        let config = FilterConfig {
+            seed: self.config.seed ^ (group as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            ..self.config.clone()
+        };
+        let Ok(mut belief) = Belief::new(model, config, observation) else {
+            return f64::NEG_INFINITY;
+        };
+        let estimate = belief.run(|_| {});
+        // The gain over the empty group, tempered by the group's own correlation factor: a
+        // sum over groups of independent-pixel evidence, whatever each group's correlation.
+        let temperature = belief.temperature().max(1e-9);
+        let evidences: Vec<f64> = belief
+            .graphs()
+            .iter()
+            .map(|g| (g.log_evidence - self.empty[group]) / temperature)
+            .collect();
+        let evidence = log_sum_exp(&evidences) - (evidences.len().max(1) as f64).ln();
+        self.cache.insert(
+            key,
+            Evaluated {
+                belief,
+                estimate,
+                evidence,
+            },
+        );
+        evidence
+    }
+
+    /// Assignments one step away, most promising first: an object moved from a group with more
+    /// object than its observed volume needs to one with less, or two objects of different
+    /// geometry swapped; optional objects added or removed.
+    fn neighbours(&self) -> Vec<Vec<Slot>> {
+        let volumes: Vec<f64> = (0..self.model.objects.len())
+            .map(|i| object_volume(&self.model, i))
+            .collect();
+        let mut deficit: Vec<f64> = self.groups.iter().map(|g| g.volume).collect();
+        for (i, slot) in self.assignment.iter().enumerate() {
+            if let Slot::Group(g) = slot {
+                deficit[*g] -= volumes[i];
+            }
+        }
+        let mut scored: Vec<(f64, Vec<Slot>)> = Vec::new();
+        let groups = self.groups.len();
+        for (i, slot) in self.assignment.iter().enumerate() {
+            let Slot::Group(from) = *slot else {
+                if *slot == Slot::Absent {
+                    for to in 0..groups {
+                        let mut next = self.assignment.clone();
+                        next[i] = Slot::Group(to);
+                        scored.push((deficit[to] - volumes[i], next));
+                    }
+                }
+                continue;
+            };
+            for to in 0..groups {
+                if to != from {
+                    let mut next = self.assignment.clone();
+                    next[i] = Slot::Group(to);
+                    scored.push((deficit[to] - deficit[from] - volumes[i], next));
+                }
+            }
+            if self.model.objects[i].optional {
+                let mut next = self.assignment.clone();
+                next[i] = Slot::Absent;
+                scored.push((-deficit[from] - volumes[i], next));
+            }
+            for (j, other) in self.assignment.iter().enumerate().skip(i + 1) {
+                let Slot::Group(to) = *other else { continue };
+                if to == from || self.model.objects[i].geometry == self.model.objects[j].geometry {
+                    continue;
+                }
+                let mut next = self.assignment.clone();
+                next.swap(i, j);
+                let change = (volumes[i] - volumes[j]).abs();
+                scored.push((
+                    (deficit[to] - deficit[from]).abs().min(change) - change / 2.0,
+                    next,
+                ));
+            }
+        }
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut seen = Vec::new();
+        scored
+            .into_iter()
+            .map(|(_, a)| a)
+            .filter(|a| {
+                let canonical: Vec<Vec<String>> = members(a, groups, &self.model)
+                    .iter()
+                    .enumerate()
+                    .map(|(g, m)| self.key(g, m).1)
+                    .collect();
+                let fresh = !seen.contains(&canonical)
+                    && !self.explored.iter().any(|(c, _, _)| *c == canonical);
+                seen.push(canonical);
+                fresh
+            })
+            .collect()
+    }
+
+    /// The combined estimate of the current assignment: the product of the groups' beliefs,
+    /// weighed by the posterior over the assignments explored.
+    fn combine(&self) -> Estimate {
+        let n = self.model.objects.len();
+        let by_group = self.members_by_group();
+        let totals: Vec<f64> = self.explored.iter().map(|(_, _, e)| *e).collect();
+        let masses = normalized(&totals);
+        let current: Vec<Vec<String>> = by_group
+            .iter()
+            .enumerate()
+            .map(|(g, m)| self.key(g, m).1)
+            .collect();
+        let assignment_mass = self
+            .explored
+            .iter()
+            .zip(&masses)
+            .find(|((c, _, _), _)| *c == current)
+            .map_or(1.0, |(_, m)| *m);
+        let mut parents = vec![Parent::Absent; n];
+        let mut objects: Vec<ObjectEstimate> = self
+            .model
+            .objects
+            .iter()
+            .map(|o| ObjectEstimate {
+                name: o.name.clone(),
+                parent: None,
+                relation: None,
+                pose: Default::default(),
+                world: [0.0; 3],
+                covariance: [0.0; 3],
+                spread: 0.0,
+            })
+            .collect();
+        for (i, object) in self.model.objects.iter().enumerate() {
+            if let Some(robot) = &object.held_by {
+                let r = self
+                    .model
+                    .robots
+                    .iter()
+                    .position(|x| x == robot)
+                    .unwrap_or(0);
+                parents[i] = Parent::Held(r);
+                objects[i].parent = Some(robot.clone());
+                objects[i].relation = Some(crate::scene::Relation::Has);
+            }
+        }
+        let mut probability = assignment_mass;
+        let mut converged = true;
+        // Per group: its MAP class's probability and its runner-up (probability, structure).
+        let mut alternatives: Vec<(f64, f64, Vec<(usize, Parent)>)> = Vec::new();
+        for (g, members) in by_group.iter().enumerate() {
+            let Some(evaluated) = self.cache.get(&self.key(g, members)) else {
+                continue;
+            };
+            let local = &evaluated.estimate;
+            probability *= local.map_probability();
+            converged &= local.settled;
+            let map = |parent: Parent| match parent {
+                Parent::On(p) => Parent::On(members[p]),
+                Parent::In(p) => Parent::In(members[p]),
+                other => other,
+            };
+            for (k, &global) in members.iter().enumerate() {
+                parents[global] = map(local.structure.parents[k]);
+                let mut object = local.objects[k].clone();
+                object.name = self.model.objects[global].name.clone();
+                object.parent = match parents[global] {
+                    Parent::Table => Some("table".into()),
+                    Parent::On(p) | Parent::In(p) => Some(self.model.objects[p].name.clone()),
+                    _ => None,
+                };
+                objects[global] = object;
+            }
+            if let Some(second) = local.posterior.get(1) {
+                if let Some(graph) = evaluated
+                    .belief
+                    .graphs()
+                    .iter()
+                    .find(|graph| graph.class == second.class)
+                {
+                    let parents = members
+                        .iter()
+                        .zip(&graph.structure.parents)
+                        .map(|(global, p)| (*global, map(*p)))
+                        .collect();
+                    alternatives.push((local.map_probability(), second.probability, parents));
+                }
+            }
+        }
+        let structure = Structure { parents };
+        let class = structure.class_key(&self.model.objects);
+        let mut posterior = vec![GraphPosterior {
+            class,
+            probability,
+            log_evidence: self
+                .explored
+                .iter()
+                .find(|(c, _, _)| *c == current)
+                .map_or(0.0, |(_, _, e)| *e),
+            particles: self.graphs() * self.config.particles_per_graph,
+        }];
+        // Runner-ups: one group's second graph with every other group's first.
+        for (map_p, second_p, changed) in alternatives {
+            let mut parents = structure.parents.clone();
+            for (global, parent) in changed {
+                parents[global] = parent;
+            }
+            let alternative = Structure { parents };
+            posterior.push(GraphPosterior {
+                class: alternative.class_key(&self.model.objects),
+                probability: probability / map_p.max(1e-300) * second_p,
+                log_evidence: f64::NAN,
+                particles: 0,
+            });
+        }
+        // The other assignments explored, each with its groups' MAP graphs.
+        for ((canonical, assignment, total), mass) in self.explored.iter().zip(&masses) {
+            if *canonical == current {
+                continue;
+            }
+            let Some((alternative, within)) = self.map_structure(assignment) else {
+                continue;
+            };
+            let class = alternative.class_key(&self.model.objects);
+            let probability = mass * within;
+            match posterior.iter_mut().find(|g| g.class == class) {
+                Some(entry) => entry.probability += probability,
+                None => posterior.push(GraphPosterior {
+                    class,
+                    probability,
+                    log_evidence: *total,
+                    particles: 0,
+                }),
+            }
+        }
+        posterior.sort_by(|a, b| b.probability.total_cmp(&a.probability));
+        let spread = objects
+            .iter()
+            .zip(&structure.parents)
+            .filter(|(_, p)| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)))
+            .map(|(o, _)| o.spread)
+            .fold(0.0, f64::max);
+        let mut estimate = Estimate {
+            posterior,
+            objects,
+            structure,
+            spread,
+            fit: Fit::unknown(),
+            settled: false,
+            converged: false,
+        };
+        estimate.fit = Fit::of_estimate(
+            &self.model,
+            &estimate,
+            &self.observation,
+            self.config.likelihood.model_sigma(),
+        );
+        estimate.settled =
+            converged && estimate.map_probability() >= self.config.convergence.map_mass;
+        estimate.converged = estimate.settled && estimate.fit.good;
+        estimate
+    }
+}
+
+impl FactoredBelief {
+    /// An evaluated assignment's structure from its groups' MAP graphs, and the product of
+    /// their MAP probabilities; `None` when a group of it is not evaluated.
+    fn map_structure(&self, assignment: &[Slot]) -> Option<(Structure, f64)> {
+        let mut parents: Vec<Parent> = self
+            .model
+            .objects
+            .iter()
+            .map(|o| match &o.held_by {
+                Some(robot) => Parent::Held(
+                    self.model
+                        .robots
+                        .iter()
+                        .position(|x| x == robot)
+                        .unwrap_or(0),
+                ),
+                None => Parent::Absent,
+            })
+            .collect();
+        let mut within = 1.0;
+        for (g, members) in members(assignment, self.groups.len(), &self.model)
+            .iter()
+            .enumerate()
+        {
+            if members.is_empty() {
+                continue;
+            }
+            let local = &self.cache.get(&self.key(g, members))?.estimate;
+            within *= local.map_probability();
+            for (k, &global) in members.iter().enumerate() {
+                parents[global] = match local.structure.parents[k] {
+                    Parent::On(p) => Parent::On(members[p]),
+                    Parent::In(p) => Parent::In(members[p]),
+                    other => other,
+                };
+            }
+        }
+        Some((Structure { parents }, within))
+    }
+}
+
+/// Each group's members (global indices, sorted by geometry then index).
+fn members(assignment: &[Slot], groups: usize, model: &Model) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new(); groups];
+    for (i, slot) in assignment.iter().enumerate() {
+        if let Slot::Group(g) = slot {
+            out[*g].push(i);
+        }
+    }
+    for members in &mut out {
+        members.sort_by(|a, b| {
+            (&model.objects[*a].geometry, a).cmp(&(&model.objects[*b].geometry, b))
+        });
+    }
+    out
+}
+
+/// What an object adds to the observed volume under the surface seen from above (m³).
+fn object_volume(model: &Model, i: usize) -> f64 {
+    let geometry = &model.geometries[i];
+    match geometry.cavity {
+        Some(floor) => {
+            (geometry.footprint.area() - floor.area.area()) * geometry.size.z
+                + floor.area.area() * floor.z
+        }
+        None => {
+            let fill = if geometry.kind == crate::geometry::ShapeKind::Mesh {
+                std::f64::consts::FRAC_PI_4
+            } else {
+                1.0
+            };
+            geometry.footprint.area() * geometry.size.z * fill
+        }
+    }
+}
+
+/// The first assignment: held objects in the hand; the rest, largest first, each to the group
+/// whose observed volume is least explained so far.
+fn initial_assignment(model: &Model, groups: &[Group]) -> Vec<Slot> {
+    let n = model.objects.len();
+    let mut assignment = vec![Slot::Held; n];
+    let mut order: Vec<usize> = (0..n)
+        .filter(|i| model.objects[*i].held_by.is_none())
+        .collect();
+    order.sort_by(|a, b| object_volume(model, *b).total_cmp(&object_volume(model, *a)));
+    let mut deficit: Vec<f64> = groups.iter().map(|g| g.volume).collect();
+    for i in order {
+        let (g, _) = deficit
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap_or((0, &0.0));
+        assignment[i] = Slot::Group(g);
+        deficit[g] -= object_volume(model, i);
+    }
+    assignment
+}
+
+fn log_sum_exp(values: &[f64]) -> f64 {
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if max == f64::NEG_INFINITY {
+        return f64::NEG_INFINITY;
+    }
+    max + values.iter().map(|v| (v - max).exp()).sum::<f64>().ln()
+}

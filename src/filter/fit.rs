@@ -1,0 +1,219 @@
+//! Fit quality: how much of the observation an estimate explains, and where it does not.
+//!
+//! A valid observed pixel is *explained* when the estimate's rendering lies within 3σ of it
+//! (σ: the Kinect's axial noise at that depth and the model's own error, as the likelihood
+//! uses). The unexplained pixels are grouped into 4-connected regions; the largest is reported
+//! in pixels and in world coordinates. A fit is *good* when at least [`GOOD_SHARE`] of the valid
+//! pixels are explained and no unexplained region covers more than [`MAX_REGION_AREA`] of
+//! surface — about a third of a 6 cm block's top, so no object of the bundled database can be
+//! missing, or sit where the image shows none, while the fit is called good.
+
+use super::estimate::Estimate;
+use super::model::Model;
+use crate::sensor::{Camera, DepthImage, KinectNoise};
+use serde::Serialize;
+
+/// The share of valid pixels a good fit explains at least.
+pub const GOOD_SHARE: f64 = 0.9;
+
+/// The largest unexplained region a good fit may leave, m² of surface (10 cm²).
+pub const MAX_REGION_AREA: f64 = 0.001;
+
+/// Where the estimate fails to explain the image.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Residual {
+    /// Its pixels at the working resolution.
+    pub pixels: usize,
+    /// The surface it covers, m².
+    pub area: f64,
+    /// Its bounding box in the working image: u0, v0, u1, v1 (exclusive).
+    pub bounds: [u32; 4],
+    /// The mean world point of its observed readings (metres, table frame).
+    pub world: [f64; 3],
+    /// Whether the observation there is nearer than the estimate: something the estimate
+    /// lacks (else the estimate puts something where the camera sees farther).
+    pub missing_object: bool,
+}
+
+/// How well an estimate explains the observation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Fit {
+    /// Valid observed pixels.
+    pub valid: usize,
+    /// The share of them explained within 3σ.
+    pub explained: f64,
+    /// Valid pixels not explained.
+    pub unexplained: usize,
+    /// The largest region of unexplained pixels, if any.
+    pub residual: Option<Residual>,
+    /// Whether the fit is good (see the module's documentation).
+    pub good: bool,
+}
+
+impl Fit {
+    /// A fit with nothing to judge (no estimate yet).
+    pub fn unknown() -> Fit {
+        Fit {
+            valid: 0,
+            explained: 0.0,
+            unexplained: 0,
+            residual: None,
+            good: false,
+        }
+    }
+
+    /// The fit of an estimate's mean poses to `observed` (at the model's working resolution).
+    pub fn of_estimate(
+        model: &Model,
+        estimate: &Estimate,
+        observed: &DepthImage,
+        model_sigma: f64,
+    ) -> Fit {
+        let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
+        let (mut world, mut placements) = (Vec::new(), Vec::new());
+        model.world_poses(&estimate.structure, &poses, &mut world);
+        model.placements(&world, &mut placements);
+        let mut workspace = model.renderer.workspace();
+        model.renderer.render(&placements, &mut workspace);
+        Fit::new(
+            observed,
+            workspace.depth(),
+            model.renderer.camera(),
+            model_sigma,
+        )
+    }
+
+    /// The fit of `rendered` to `observed`, both at the resolution of `camera`.
+    pub fn new(
+        observed: &DepthImage,
+        rendered: &DepthImage,
+        camera: &Camera,
+        model_sigma: f64,
+    ) -> Fit {
+        let kinect = KinectNoise::default();
+        let (width, height) = (observed.width() as usize, observed.height() as usize);
+        let mut bad = vec![0i8; width * height];
+        let (mut valid, mut unexplained) = (0usize, 0usize);
+        for (index, (z, r)) in observed.data().iter().zip(rendered.data()).enumerate() {
+            if *z <= 0.0 {
+                continue;
+            }
+            valid += 1;
+            let sigma = if *r > 0.0 {
+                (kinect.sigma(*r as f64).powi(2) + model_sigma * model_sigma).sqrt()
+            } else {
+                0.0
+            };
+            let difference = *z as f64 - *r as f64;
+            if *r <= 0.0 || difference.abs() > 3.0 * sigma {
+                unexplained += 1;
+                bad[index] = if *r <= 0.0 || difference < 0.0 { 1 } else { -1 };
+            }
+        }
+        let residual = largest_region(&bad, width, height, observed, camera);
+        let explained = if valid == 0 {
+            0.0
+        } else {
+            1.0 - unexplained as f64 / valid as f64
+        };
+        let good = valid > 0
+            && explained >= GOOD_SHARE
+            && residual.as_ref().is_none_or(|r| r.area <= MAX_REGION_AREA);
+        Fit {
+            valid,
+            explained,
+            unexplained,
+            residual,
+            good,
+        }
+    }
+}
+
+/// The largest 4-connected region of unexplained pixels of one sign (by surface area).
+fn largest_region(
+    bad: &[i8],
+    width: usize,
+    height: usize,
+    observed: &DepthImage,
+    camera: &Camera,
+) -> Option<Residual> {
+    let mut seen = vec![false; bad.len()];
+    let mut best: Option<Residual> = None;
+    let mut stack = Vec::new();
+    let (fx, fy) = (camera.intrinsics.fx, camera.intrinsics.fy);
+    for start in 0..bad.len() {
+        if bad[start] == 0 || seen[start] {
+            continue;
+        }
+        let sign = bad[start];
+        seen[start] = true;
+        stack.push(start);
+        let (mut pixels, mut area) = (0usize, 0.0f64);
+        let mut bounds = [u32::MAX, u32::MAX, 0, 0];
+        let mut sum = [0.0f64; 3];
+        while let Some(index) = stack.pop() {
+            let (u, v) = (index % width, index / width);
+            let z = observed.data()[index] as f64;
+            pixels += 1;
+            area += (z / fx) * (z / fy);
+            let point = camera.back_project(u as f64, v as f64, z);
+            sum[0] += point.x;
+            sum[1] += point.y;
+            sum[2] += point.z;
+            bounds[0] = bounds[0].min(u as u32);
+            bounds[1] = bounds[1].min(v as u32);
+            bounds[2] = bounds[2].max(u as u32 + 1);
+            bounds[3] = bounds[3].max(v as u32 + 1);
+            let neighbours = [
+                (u > 0).then(|| index - 1),
+                (u + 1 < width).then(|| index + 1),
+                (v > 0).then(|| index - width),
+                (v + 1 < height).then(|| index + width),
+            ];
+            for next in neighbours.into_iter().flatten() {
+                if bad[next] == sign && !seen[next] {
+                    seen[next] = true;
+                    stack.push(next);
+                }
+            }
+        }
+        if best.as_ref().is_none_or(|b| area > b.area) {
+            let n = pixels as f64;
+            best = Some(Residual {
+                pixels,
+                area,
+                bounds,
+                world: [sum[0] / n, sum[1] / n, sum[2] / n],
+                missing_object: sign > 0,
+            });
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unexplained_patch_is_found_and_located() {
+        let camera = Camera::kinect_pr2().downsampled(4);
+        let (w, h) = (camera.intrinsics.width, camera.intrinsics.height);
+        let rendered = DepthImage::from_metres(w, h, vec![1.5; (w * h) as usize]).expect("valid");
+        let mut data = vec![1.5f32; (w * h) as usize];
+        for v in 50..60 {
+            for u in 70..80 {
+                data[(v * w + u) as usize] = 1.4;
+            }
+        }
+        let observed = DepthImage::from_metres(w, h, data).expect("valid");
+        let fit = Fit::new(&observed, &rendered, &camera, 0.003);
+        let residual = fit.residual.expect("a residual");
+        assert_eq!(residual.pixels, 100);
+        assert_eq!(residual.bounds, [70, 50, 80, 60]);
+        assert!(residual.missing_object);
+        assert!(!fit.good, "{fit:?}");
+        let clean = Fit::new(&rendered, &rendered, &camera, 0.003);
+        assert!(clean.good && clean.residual.is_none() && clean.explained == 1.0);
+    }
+}

@@ -1,0 +1,252 @@
+//! The factored belief and the likelihood that cannot be cheated: objects out of view pay or
+//! are refused, a block in a bowl is told from one beside it, far-apart groups factor into two
+//! beliefs with the joint filter's answer, and an image with an object the hypothesis lacks is
+//! a poor fit with its residual region named (and `apf estimate` exits 1).
+
+mod common;
+
+use apf::eval::filter::simulated_observation;
+use apf::filter::{known_objects, Belief, FactoredBelief, FilterConfig, Likelihood, Model};
+use apf::geometry::GeometryDb;
+use apf::scene::{Pose2, Relation, SceneGraph};
+use apf::sensor::{Camera, KinectNoise};
+use common::{apf, temp};
+
+fn scene(objects: &[(&str, &str, Option<&str>, Relation, Pose2)]) -> SceneGraph {
+    let mut scene = SceneGraph::new("table", "table-top");
+    scene.add_robot("pr2").expect("fresh");
+    for (name, geometry, parent, relation, pose) in objects {
+        let parent = match parent {
+            Some(p) => scene.find(p).expect("parent first"),
+            None => scene.table(),
+        };
+        scene
+            .add_object(name, geometry, parent, *relation, *pose)
+            .expect("fresh");
+    }
+    scene
+}
+
+fn setup(truth: &SceneGraph, seed: u64) -> (Model, FilterConfig, apf::sensor::DepthImage) {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig {
+        seed,
+        ..FilterConfig::default()
+    };
+    let observation = simulated_observation(
+        truth,
+        &database,
+        &camera,
+        &KinectNoise::default(),
+        seed,
+        config.downsample,
+    )
+    .expect("renders");
+    let model = Model::working(
+        known_objects(truth),
+        vec!["pr2".into()],
+        &database,
+        "table-top",
+        &camera,
+        &config,
+    )
+    .expect("model");
+    (model, config, observation)
+}
+
+#[test]
+fn an_object_parked_out_of_view_is_refused_and_one_past_the_table_pays() {
+    let truth = scene(&[(
+        "block1",
+        "block-6cm",
+        None,
+        Relation::On,
+        Pose2::new(0.0, 0.0, 0.0),
+    )]);
+    let (model, config, observation) = setup(&truth, 1);
+    let likelihood =
+        Likelihood::new(config.likelihood, observation, &model.renderer).expect("likelihood");
+    let structure = apf::filter::structure_of(&truth, &model.objects, &model.robots);
+    let score = |pose: Pose2| {
+        let (mut world, mut placed) = (Vec::new(), Vec::new());
+        model.world_poses(&structure, &[pose], &mut world);
+        model.placements(&world, &mut placed);
+        let mut workspace = model.renderer.workspace();
+        model.renderer.render(&placed, &mut workspace);
+        (likelihood.score(&workspace), model.admissible(&world))
+    };
+    let (right, right_ok) = score(Pose2::new(0.0, 0.0, 0.0));
+    // Past the table's far edge, where the camera has no reading: it renders over pixels
+    // without a reading, which costs; off to the side out of the image, it is refused.
+    let (far, _) = score(Pose2::new(0.0, 0.37, 0.0));
+    let (_, beside_ok) = score(Pose2::new(0.57, -0.37, 0.0));
+    assert!(right_ok);
+    assert!(!beside_ok, "an object out of the image is not a sample");
+    assert!(
+        right > far + 50.0,
+        "the truth {right} beats the cheat past the edge {far}"
+    );
+    let empty = likelihood.background_total();
+    assert!(
+        far < empty,
+        "an object over pixels without a reading scores below the empty table ({far} vs {empty})"
+    );
+}
+
+#[test]
+fn a_block_in_the_bowl_is_told_from_one_beside_it() {
+    let bowl = (
+        "bowl",
+        "bowl-16cm",
+        None,
+        Relation::On,
+        Pose2::new(0.0, 0.0, 0.0),
+    );
+    let inside = scene(&[
+        bowl,
+        (
+            "block1",
+            "block-6cm",
+            Some("bowl"),
+            Relation::In,
+            Pose2::new(0.02, -0.01, 0.0),
+        ),
+    ]);
+    let beside = scene(&[
+        bowl,
+        (
+            "block1",
+            "block-6cm",
+            None,
+            Relation::On,
+            Pose2::new(0.14, 0.0, 0.0),
+        ),
+    ]);
+    for (truth, expected) in [
+        (&inside, "table: bowl-16cm[in block-6cm[]] | absent: "),
+        (&beside, "table: block-6cm[]; table: bowl-16cm[] | absent: "),
+    ] {
+        for seed in 0..2 {
+            let (model, config, observation) = setup(truth, seed);
+            let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+            let estimate = belief.run(|_| {});
+            assert_eq!(estimate.map_class(), expected, "{:?}", estimate.posterior);
+            assert!(estimate.fit.good, "{:?}", estimate.fit);
+        }
+    }
+}
+
+#[test]
+fn two_far_apart_groups_make_two_factors_with_the_joint_filters_answer() {
+    let truth = scene(&[
+        (
+            "block1",
+            "block-6cm",
+            None,
+            Relation::On,
+            Pose2::new(-0.18, 0.0, 0.0),
+        ),
+        (
+            "block2",
+            "block-6cm",
+            Some("block1"),
+            Relation::On,
+            Pose2::new(0.0, 0.0, 0.0),
+        ),
+        (
+            "colgate",
+            "colgate-box",
+            None,
+            Relation::On,
+            Pose2::new(0.15, 0.05, 0.0),
+        ),
+    ]);
+    let (model, config, observation) = setup(&truth, 2);
+    let mut factored =
+        FactoredBelief::new(model.clone(), config.clone(), observation.clone()).expect("belief");
+    assert_eq!(factored.groups().len(), 2, "two groups in the image");
+    let split = factored.run(|_| {});
+    let mut joint = Belief::new(model, config, observation).expect("belief");
+    let together = joint.run(|_| {});
+    assert_eq!(split.map_class(), together.map_class());
+    assert_eq!(
+        split.map_class(),
+        "table: block-6cm[on block-6cm[]]; table: colgate-box[] | absent: "
+    );
+    for (a, b) in split.objects.iter().zip(&together.objects) {
+        let distance = ((a.world[0] - b.world[0]).powi(2) + (a.world[1] - b.world[1]).powi(2))
+            .sqrt()
+            .min(
+                // Identical blocks may trade names.
+                split
+                    .objects
+                    .iter()
+                    .map(|c| {
+                        ((c.world[0] - b.world[0]).powi(2) + (c.world[1] - b.world[1]).powi(2))
+                            .sqrt()
+                    })
+                    .fold(f64::INFINITY, f64::min),
+            );
+        assert!(distance < 0.01, "{} moved {distance} m", a.name);
+    }
+}
+
+#[test]
+fn an_object_the_hypothesis_lacks_is_a_poor_fit_and_estimate_exits_1() {
+    let truth = scene(&[
+        (
+            "block1",
+            "block-6cm",
+            None,
+            Relation::On,
+            Pose2::new(-0.1, 0.0, 0.0),
+        ),
+        (
+            "colgate",
+            "colgate-box",
+            None,
+            Relation::On,
+            Pose2::new(0.12, 0.05, 0.0),
+        ),
+    ]);
+    let problem = temp("lacking.pddl");
+    std::fs::write(
+        &problem,
+        apf::pddl::print_problem(&apf::scene::write_problem(
+            &apf::scene::Scene {
+                name: "lacking".into(),
+                graph: truth,
+                goal: apf::pddl::ast::Formula::and(vec![]),
+            },
+            &GeometryDb::bundled(),
+            apf::scene::PoseFluents::Include,
+        )),
+    )
+    .expect("written");
+    let depth = temp("lacking.png");
+    let (code, _, stderr) = apf(&[
+        "render",
+        problem.to_str().expect("utf-8"),
+        "--noise",
+        "kinect",
+        "--out",
+        depth.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, stdout, stderr) = apf(&[
+        "estimate",
+        "--depth",
+        depth.to_str().expect("utf-8"),
+        "--objects",
+        "block1",
+    ]);
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(stdout.contains("(POOR)"), "{stdout}");
+    assert!(
+        stderr.contains("does not explain the image")
+            && stderr.contains("largest unexplained region")
+            && stderr.contains("something there the estimate lacks"),
+        "{stderr}"
+    );
+}
