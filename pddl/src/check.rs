@@ -14,6 +14,7 @@
 
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, DiagnosticKind};
+use crate::hierarchy::TypeHierarchy;
 // Keys are short names looked up per argument; FxHash is several times cheaper than SipHash
 // there, and no key comes from an adversary who could exploit its collisions.
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
@@ -59,10 +60,10 @@ struct Scope<'s, 'a> {
 struct Checker<'a> {
     domain: &'a Domain,
     diagnostics: Vec<Diagnostic>,
-    /// Each declared type's parents (`object` has none).
-    parents: std::collections::HashMap<&'a str, Vec<&'a str>>,
-    /// Each declared type's proper ancestors, computed once: subtyping is asked per argument.
-    ancestors: HashMap<&'a str, HashSet<&'a str>>,
+    /// The declared types and their parents, for subtype questions at any depth.
+    types: TypeHierarchy<'a>,
+    /// Name comparisons left for did-you-mean suggestions (see [`closest`]).
+    suggestions: usize,
     predicates: HashMap<&'a str, &'a PredicateDeclaration>,
     functions: HashMap<&'a str, &'a FunctionDeclaration>,
     /// Constants of the domain, then objects of the problem being checked.
@@ -79,16 +80,12 @@ struct Checker<'a> {
 
 impl<'a> Checker<'a> {
     fn new(domain: &'a Domain) -> Self {
-        let parents = domain.type_parents();
-        let ancestors = parents
-            .keys()
-            .map(|&ty| (ty, proper_ancestors(&parents, ty)))
-            .collect();
+        let types = TypeHierarchy::new(&domain.type_parents());
         let mut checker = Checker {
             domain,
             diagnostics: Vec::new(),
-            parents,
-            ancestors,
+            types,
+            suggestions: SUGGESTION_BUDGET,
             predicates: HashMap::default(),
             functions: HashMap::default(),
             objects: HashMap::default(),
@@ -152,7 +149,11 @@ impl<'a> Checker<'a> {
                         flag.span,
                         "expected a requirement PDDL defines",
                     );
-                    if let Some(suggestion) = closest(text, known.iter().map(String::as_str)) {
+                    if let Some(suggestion) = closest(
+                        text,
+                        known.iter().map(String::as_str),
+                        &mut self.suggestions,
+                    ) {
                         diagnostic = diagnostic.with_help(format!("did you mean `:{suggestion}`?"));
                     }
                     self.push(diagnostic);
@@ -260,7 +261,7 @@ impl<'a> Checker<'a> {
             if declared.item.as_str() != "object" {
                 self.check_unique("type", &declared.item, &mut seen);
             }
-            if self.reaches(declared.item.as_str(), declared.item.as_str()) {
+            if self.types.on_cycle(declared.item.as_str()) {
                 self.push(Diagnostic::error(
                     DiagnosticKind::TypeCycle(declared.item.text.clone()),
                     declared.item.span,
@@ -270,28 +271,21 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Whether `target` is a proper ancestor of `start`.
-    fn reaches(&self, start: &str, target: &str) -> bool {
-        self.ancestors
-            .get(start)
-            .is_some_and(|ancestors| ancestors.contains(target))
-    }
-
     /// Whether named type `sub` is `sup` or one of its descendants.
     fn is_subtype(&self, sub: &str, sup: &str) -> bool {
-        sub == sup || sup == "object" || self.reaches(sub, sup)
+        sub == sup || sup == "object" || self.types.reaches(sub, sup)
     }
 
     fn check_type(&mut self, ty: &Type) {
         for name in ty.names() {
-            if !self.parents.contains_key(name.as_str()) {
-                let known: Vec<&str> = self.parents.keys().copied().collect();
+            if !self.types.contains(name.as_str()) {
                 let mut diagnostic = Diagnostic::error(
                     DiagnosticKind::UndeclaredType(name.text.clone()),
                     name.span,
                     "expected a type declared in `(:types ...)`",
                 );
-                if let Some(suggestion) = closest(name.as_str(), known.into_iter()) {
+                let known = self.types.names();
+                if let Some(suggestion) = closest(name.as_str(), known, &mut self.suggestions) {
                     diagnostic = diagnostic.with_help(format!("did you mean `{suggestion}`?"));
                 }
                 self.push(diagnostic);
@@ -388,13 +382,13 @@ impl<'a> Checker<'a> {
     }
 
     fn undeclared_predicate(&mut self, name: &Name) {
-        let known: Vec<&str> = self.predicates.keys().copied().collect();
         let mut diagnostic = Diagnostic::error(
             DiagnosticKind::UndeclaredPredicate(name.text.clone()),
             name.span,
             "expected a predicate declared in `(:predicates ...)`",
         );
-        if let Some(suggestion) = closest(name.as_str(), known.into_iter()) {
+        let known = self.predicates.keys().copied();
+        if let Some(suggestion) = closest(name.as_str(), known, &mut self.suggestions) {
             diagnostic = diagnostic.with_help(format!("did you mean `{suggestion}`?"));
         }
         self.push(diagnostic);
@@ -552,13 +546,14 @@ impl<'a> Checker<'a> {
 
     fn check_function_term(&mut self, term: &'a FunctionTerm, scope: Scope<'_, 'a>) {
         let Some(declaration) = self.functions.get(term.function.as_str()).copied() else {
-            let known: Vec<&str> = self.functions.keys().copied().collect();
             let mut diagnostic = Diagnostic::error(
                 DiagnosticKind::UndeclaredFunction(term.function.text.clone()),
                 term.function.span,
                 "expected a function declared in `(:functions ...)`",
             );
-            if let Some(suggestion) = closest(term.function.as_str(), known.into_iter()) {
+            let known = self.functions.keys().copied();
+            if let Some(suggestion) = closest(term.function.as_str(), known, &mut self.suggestions)
+            {
                 diagnostic = diagnostic.with_help(format!("did you mean `{suggestion}`?"));
             }
             self.push(diagnostic);
@@ -631,9 +626,7 @@ impl<'a> Checker<'a> {
     /// Whether every type is declared; an undeclared one is already reported, and checking
     /// arguments against it would only repeat that error.
     fn all_declared(&self, types: &[Name]) -> bool {
-        types
-            .iter()
-            .all(|ty| self.parents.contains_key(ty.as_str()))
+        types.iter().all(|ty| self.types.contains(ty.as_str()))
     }
 
     /// Every type in `found` is a subtype of some type in `expected`.
@@ -701,7 +694,6 @@ impl<'a> Checker<'a> {
         if let Some(ty) = self.objects.get(name.as_str()) {
             return Some(*ty);
         }
-        let known: Vec<&str> = self.objects.keys().copied().collect();
         let mut diagnostic = Diagnostic::error(
             DiagnosticKind::UndeclaredObject {
                 what: what.into(),
@@ -714,7 +706,8 @@ impl<'a> Checker<'a> {
                 "expected an object of `(:objects ...)` or a domain constant"
             },
         );
-        if let Some(suggestion) = closest(name.as_str(), known.into_iter()) {
+        let known = self.objects.keys().copied();
+        if let Some(suggestion) = closest(name.as_str(), known, &mut self.suggestions) {
             diagnostic = diagnostic.with_help(format!("did you mean `{suggestion}`?"));
         }
         self.push(diagnostic);
@@ -822,21 +815,6 @@ impl<'a> Checker<'a> {
     }
 }
 
-/// Every type reachable from `start` through parent links, `start` excluded unless on a cycle.
-fn proper_ancestors<'a>(
-    parents: &std::collections::HashMap<&'a str, Vec<&'a str>>,
-    start: &'a str,
-) -> HashSet<&'a str> {
-    let mut ancestors = HashSet::default();
-    let mut pending: Vec<&str> = parents.get(start).cloned().unwrap_or_default();
-    while let Some(ty) = pending.pop() {
-        if ancestors.insert(ty) {
-            pending.extend(parents.get(ty).into_iter().flatten());
-        }
-    }
-    ancestors
-}
-
 /// The scope `outer` extended with `variables`.
 fn bind<'a>(
     outer: &[(&'a str, TypeSet<'a>)],
@@ -912,9 +890,32 @@ fn article(word: &str) -> &'static str {
     }
 }
 
-/// The known name closest to `name`, if one is close enough to be a likely typo.
-fn closest<'k>(name: &str, known: impl Iterator<Item = &'k str>) -> Option<&'k str> {
+/// How many name comparisons one check may spend on did-you-mean suggestions: a file with
+/// 100,000 misspelt names among 100,000 declared ones would otherwise take 10^10 comparisons,
+/// and nobody reads past the first few suggestions.
+const SUGGESTION_BUDGET: usize = 200_000;
+
+/// Names longer than this get no suggestion: edit distance costs the product of the lengths.
+const MAX_SUGGESTED_NAME: usize = 64;
+
+/// The known name closest to `name`, if one is close enough to be a likely typo. Each call takes
+/// as many comparisons from `budget` as there are known names, or, when fewer are left, makes
+/// none: so which diagnostics get suggestions depends on their order only, not on hashing.
+fn closest<'k>(
+    name: &str,
+    known: impl ExactSizeIterator<Item = &'k str>,
+    budget: &mut usize,
+) -> Option<&'k str> {
+    if name.len() > MAX_SUGGESTED_NAME || known.len() > *budget {
+        return None;
+    }
+    *budget -= known.len();
     known
+        .filter(|candidate| {
+            let limit = (name.len().max(candidate.len()) / 3).max(1);
+            candidate.len() <= 2 * MAX_SUGGESTED_NAME
+                && candidate.len().abs_diff(name.len()) <= limit
+        })
         .map(|candidate| (strsim::damerau_levenshtein(name, candidate), candidate))
         .filter(|(distance, candidate)| *distance <= (name.len().max(candidate.len()) / 3).max(1))
         .min()

@@ -41,6 +41,7 @@ pub mod check;
 pub mod diagnostic;
 pub mod ground;
 pub mod heuristics;
+mod hierarchy;
 pub mod parse;
 pub mod plan;
 pub mod planner;
