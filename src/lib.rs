@@ -10,6 +10,7 @@
 pub use apf_pddl as pddl;
 
 pub mod agent;
+pub mod atomic_write;
 pub mod filter;
 pub mod geometry;
 pub mod render;

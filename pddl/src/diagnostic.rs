@@ -222,12 +222,18 @@ impl Diagnostic {
         self.severity == Severity::Error
     }
 
-    /// `path:line:col: severity: headline (label)`, one line, as compilers print.
+    /// `path:line:col: severity: headline (label)`, one line, as compilers print; headline and
+    /// label are cut to [`MAX_MESSAGE_CHARS`] each, as they may quote a token of any length.
     pub fn one_line(&self, source: &SourceFile) -> String {
         let location = source.location(self.span.start);
         format!(
             "{}:{}:{}: {}: {} ({})",
-            source.name, location.line, location.column, self.severity, self.kind, self.label
+            source.name,
+            location.line,
+            location.column,
+            self.severity,
+            shorten(&self.kind.to_string(), MAX_MESSAGE_CHARS),
+            shorten(&self.label, MAX_MESSAGE_CHARS)
         )
     }
 }
@@ -239,6 +245,27 @@ impl fmt::Display for Diagnostic {
 }
 
 impl std::error::Error for Diagnostic {}
+
+/// The most characters of a message (headline, label, help) worth showing: messages quote the
+/// offending token, and a token may be megabytes long.
+pub const MAX_MESSAGE_CHARS: usize = 200;
+
+/// `text` cut to at most `max_chars` characters, the cut marked with `…`.
+///
+/// ```
+/// assert_eq!(apf_pddl::diagnostic::shorten("abcdef", 4), "abc…");
+/// assert_eq!(apf_pddl::diagnostic::shorten("abc", 4), "abc");
+/// ```
+pub fn shorten(text: &str, max_chars: usize) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(max_chars) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some(_) => {
+            let keep = max_chars.saturating_sub(1);
+            let end = text.char_indices().nth(keep).map_or(text.len(), |(i, _)| i);
+            std::borrow::Cow::Owned(format!("{}…", &text[..end]))
+        }
+    }
+}
 
 /// A 1-based line and column (counted in characters) in a source text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -313,6 +340,36 @@ impl SourceFile {
             line: line_index + 1,
             column,
         }
+    }
+
+    /// How many lines the text has (a final line break starts an empty last line).
+    pub fn line_count(&self) -> usize {
+        self.line_starts.len()
+    }
+
+    /// The 0-based index of the line holding byte `offset` (clamped to the text), found by
+    /// binary search: renderers ask this per span, so it must not scan the text.
+    pub fn line_index(&self, offset: usize) -> usize {
+        let offset = offset.min(self.text.len());
+        self.line_starts.partition_point(|&start| start <= offset) - 1
+    }
+
+    /// The byte range of 0-based line `index`, without its line break (`\n` or `\r\n`);
+    /// empty past the last line.
+    pub fn line_bytes(&self, index: usize) -> std::ops::Range<usize> {
+        let Some(&start) = self.line_starts.get(index) else {
+            return self.text.len()..self.text.len();
+        };
+        let end = self
+            .line_starts
+            .get(index + 1)
+            .map_or(self.text.len(), |&next| next - 1);
+        let end = if end > start && self.text.as_bytes()[end - 1] == b'\r' {
+            end - 1
+        } else {
+            end
+        };
+        start..end
     }
 
     /// The text of 1-based line `line`, without its line break.

@@ -2,6 +2,7 @@
 
 use super::exit;
 use super::input::{load, print_diagnostics, Loaded};
+use super::output::{errln, outln};
 use apf_pddl::{check_domain, check_problem, Diagnostic, Domain, PddlFile, SourceFile};
 use std::path::{Path, PathBuf};
 
@@ -26,20 +27,20 @@ fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) 
     let warnings = diagnostics.len() - errors;
     let plural = |n: usize| if n == 1 { "" } else { "s" };
     if errors > 0 || (deny_warnings && warnings > 0) {
-        println!(
+        outln!(
             "{}: {errors} error{}, {warnings} warning{}",
             source.name,
             plural(errors),
             plural(warnings)
         );
     } else if warnings > 0 {
-        println!(
+        outln!(
             "{}: ok ({warnings} warning{})",
             source.name,
             plural(warnings)
         );
     } else {
-        println!("{}: ok", source.name);
+        outln!("{}: ok", source.name);
     }
     (errors, warnings)
 }
@@ -52,7 +53,7 @@ pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
         match load(path) {
             Ok(file) => loaded.push(file),
             Err(message) => {
-                eprintln!("error: {message}");
+                errln!("error: {message}");
                 failed = true;
             }
         }
@@ -98,8 +99,8 @@ pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
         let domain = match domain {
             Ok(domain) => domain,
             Err(message) => {
-                eprintln!("error: {}: not checked: {message}", file.source.name);
-                println!("{}: not checked", file.source.name);
+                errln!("error: {}: not checked: {message}", file.source.name);
+                outln!("{}: not checked", file.source.name);
                 failed = true;
                 continue;
             }

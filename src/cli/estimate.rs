@@ -253,7 +253,7 @@ fn write_report(
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let write = |name: &str, text: String| {
-        std::fs::write(dir.join(name), text)
+        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     write(

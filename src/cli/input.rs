@@ -1,13 +1,13 @@
 //! Reading the files a command is given: PDDL domains and problems, and plans, with their
 //! diagnostics printed for people.
 
-use super::diagnostics::render;
+use super::diagnostics::{more_line, render, MAX_PER_FILE};
 use super::exit;
+use super::output::{err, errln};
 use apf_pddl::{
     check_domain, check_problem, parse, Diagnostic, Domain, PddlFile, Problem, SourceFile,
 };
 use std::path::Path;
-use std::sync::Arc;
 
 /// A file read and parsed, or the reason it could not be.
 pub struct Loaded {
@@ -38,11 +38,15 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     })
 }
 
-/// Prints diagnostics on stderr, as miette draws them.
+/// Prints diagnostics on stderr, as miette draws them: the first [`MAX_PER_FILE`], then one line
+/// counting the rest (a bad file can hold a hundred thousand faults; nobody reads past the first).
 pub fn print_diagnostics(source: &SourceFile, diagnostics: &[Diagnostic]) {
-    let text: Arc<str> = Arc::from(source.text.as_str());
-    for diagnostic in diagnostics {
-        eprint!("{}", render(diagnostic, source, &text));
+    let shown = diagnostics.len().min(MAX_PER_FILE);
+    for diagnostic in &diagnostics[..shown] {
+        err!("{}", render(diagnostic, source));
+    }
+    if shown < diagnostics.len() {
+        err!("{}", more_line(source, &diagnostics[shown..]));
     }
 }
 
@@ -54,7 +58,7 @@ pub fn load_task(domain_path: &Path, problem_path: &Path) -> Result<(Domain, Pro
 }
 
 fn fail(message: String) -> u8 {
-    eprintln!("error: {message}");
+    errln!("error: {message}");
     exit::INPUT_ERROR
 }
 
@@ -120,7 +124,7 @@ pub fn load_task_with(
 pub fn load_camera(path: Option<&Path>) -> Result<apf::sensor::Camera, u8> {
     match path {
         Some(path) => apf::sensor::Camera::load(path).map_err(|error| {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             exit::INPUT_ERROR
         }),
         None => Ok(apf::sensor::Camera::kinect_pr2()),

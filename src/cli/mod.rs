@@ -5,11 +5,13 @@ mod diagnostics;
 mod estimate;
 mod input;
 pub mod memory;
+mod output;
 mod plan;
 mod render;
 mod run;
 mod scene;
 mod validate;
+mod values;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -27,13 +29,16 @@ pub mod exit {
     pub const INPUT_ERROR: u8 = 31;
     /// A construct the planner or the chosen heuristic does not support.
     pub const UNSUPPORTED: u8 = 34;
+    /// Output failed: stdout, stderr or an output file could not be written (a full disk, a
+    /// missing folder). `EX_IOERR` of `sysexits.h`; Fast Downward's driver has no such code.
+    pub const OUTPUT_ERROR: u8 = 74;
 }
 
 /// apf: the Axiomatic Particle Filter and its PDDL toolkit.
 #[derive(Parser)]
 #[command(name = "apf", version, about, long_about = None)]
 #[command(
-    after_help = "Exit codes: 0 success, 1 negative verdict (invalid plan or scene), 2 usage error, 11 unsolvable, 12 no plan found, 22 out of memory, 23 out of time, 31 input error (unreadable file, PDDL syntax or semantic error, bad scene data), 34 unsupported."
+    after_help = "Exit codes: 0 success, 1 negative verdict (invalid plan or scene), 2 usage error, 11 unsolvable, 12 no plan found, 22 out of memory, 23 out of time, 31 input error (unreadable file, PDDL syntax or semantic error, bad scene data), 34 unsupported, 74 output error (stdout, stderr or an output file could not be written)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -116,6 +121,7 @@ pub fn run() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(error) => {
+            // A failed write of the usage message changes nothing: the exit code says it all.
             let _ = error.print();
             return ExitCode::from(if error.use_stderr() {
                 exit::USAGE
@@ -142,5 +148,6 @@ pub fn run() -> ExitCode {
         Command::Run(request) => run::run(&request),
         Command::Demo(request) => run::demo(&request),
     };
+    output::flush();
     ExitCode::from(code)
 }

@@ -2,6 +2,8 @@
 
 use super::exit;
 use super::input::load_task;
+use super::output::{errln, out};
+use apf::atomic_write::write_atomic;
 use apf_pddl::heuristics::HeuristicKind;
 use apf_pddl::plan::write_plan;
 use apf_pddl::planner::{solve_with, Options, PlannerError};
@@ -26,11 +28,12 @@ pub struct Request {
     /// Weight of weighted A*.
     #[arg(long, default_value_t = 5)]
     pub weight: u64,
-    /// Wall-clock limit in seconds, grounding included.
-    #[arg(long, value_name = "SECS")]
-    pub time_limit: Option<f64>,
-    /// Resident memory limit in MiB.
-    #[arg(long, value_name = "MB")]
+    /// Wall-clock limit, grounding included: seconds, or with Fast Downward's suffixes `30s`,
+    /// `30m`, `1h`.
+    #[arg(long, value_name = "SECS", value_parser = super::values::time_limit, allow_hyphen_values = true)]
+    pub time_limit: Option<Duration>,
+    /// Resident memory limit: MiB, or with Fast Downward's suffixes `500M`, `4G`.
+    #[arg(long, value_name = "MB", value_parser = super::values::memory_limit, allow_hyphen_values = true)]
     pub memory_limit: Option<u64>,
     /// Also write the plan to this file.
     #[arg(long, value_name = "PATH")]
@@ -55,13 +58,16 @@ pub fn run(request: &Request) -> u8 {
         search: request.search,
         heuristic: request.heuristic,
         weight: request.weight,
-        time_limit: request.time_limit.map(Duration::from_secs_f64),
+        time_limit: request.time_limit,
         memory_limit_mib: request.memory_limit,
     };
     let mut report = |progress: &Progress| {
-        eprintln!(
+        errln!(
             "[t={:.1}s] f = {}, {} expanded, {} evaluated",
-            progress.elapsed, progress.bound, progress.expanded, progress.evaluated
+            progress.elapsed,
+            progress.bound,
+            progress.expanded,
+            progress.evaluated
         );
     };
     let mut limits = Limits {
@@ -74,7 +80,7 @@ pub fn run(request: &Request) -> u8 {
     let solution = match solve_with(&domain, &problem, &options, &mut limits) {
         Ok(solution) => solution,
         Err(error) => {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             return match error {
                 PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
                 | PlannerError::Heuristic(_) => exit::UNSUPPORTED,
@@ -83,7 +89,7 @@ pub fn run(request: &Request) -> u8 {
         }
     };
     let statistics = &solution.statistics;
-    eprintln!(
+    errln!(
         "grounding: {} facts, {} operators ({} schemas, {} reachable atoms) in {:.3} s",
         solution.ground.facts,
         solution.ground.operators,
@@ -91,8 +97,8 @@ pub fn run(request: &Request) -> u8 {
         solution.ground.reachable_atoms,
         solution.grounding_time
     );
-    eprintln!("search: {} with {}", request.search, solution.heuristic);
-    eprintln!(
+    errln!("search: {} with {}", request.search, solution.heuristic);
+    errln!(
         "expanded {}, generated {}, evaluated {}, reopened {}, dead ends {}, states {}",
         statistics.expanded,
         statistics.generated,
@@ -101,7 +107,7 @@ pub fn run(request: &Request) -> u8 {
         statistics.dead_ends,
         statistics.registered
     );
-    eprintln!(
+    errln!(
         "search time {:.3} s, total time {:.3} s, peak memory {} KiB",
         statistics.search_time,
         start.elapsed().as_secs_f64(),
@@ -113,28 +119,28 @@ pub fn run(request: &Request) -> u8 {
     match outcome {
         Outcome::Solved => {
             let text = write_plan(&solution.plan, solution.cost);
-            print!("{text}");
-            eprintln!(
+            out!("{text}");
+            errln!(
                 "solution found: {} steps, cost {}",
                 solution.plan.steps.len(),
                 solution.cost
             );
             if let Some(path) = &request.plan_file {
-                if let Err(error) = std::fs::write(path, &text) {
-                    eprintln!("error: {}: cannot write the plan: {error}", path.display());
-                    return exit::INPUT_ERROR;
+                if let Err(error) = write_atomic(path, text.as_bytes()) {
+                    errln!("error: {}: cannot write the plan: {error}", path.display());
+                    return exit::OUTPUT_ERROR;
                 }
             }
         }
-        Outcome::Unsolvable => eprintln!("no plan exists: the reachable state space was exhausted"),
-        Outcome::Incomplete => eprintln!("search ended without a plan (incomplete search)"),
-        Outcome::OutOfTime => eprintln!("time limit reached"),
-        Outcome::OutOfMemory => eprintln!("memory limit reached"),
+        Outcome::Unsolvable => errln!("no plan exists: the reachable state space was exhausted"),
+        Outcome::Incomplete => errln!("search ended without a plan (incomplete search)"),
+        Outcome::OutOfTime => errln!("time limit reached"),
+        Outcome::OutOfMemory => errln!("memory limit reached"),
     }
     if let Some(path) = &request.stats_json {
         if let Err(message) = write_stats(path, request, &solution, start) {
-            eprintln!("error: {message}");
-            return exit::INPUT_ERROR;
+            errln!("error: {message}");
+            return exit::OUTPUT_ERROR;
         }
     }
     outcome.exit_code()
@@ -162,6 +168,6 @@ fn write_stats(
         "total_time": start.elapsed().as_secs_f64(),
     });
     let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
-    std::fs::write(path, text + "\n")
+    write_atomic(path, (text + "\n").as_bytes())
         .map_err(|error| format!("{}: cannot write: {error}", path.display()))
 }

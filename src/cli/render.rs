@@ -2,6 +2,7 @@
 //! Kinect; optionally scored against an observed depth image.
 
 use super::exit;
+use super::output::{errln, outln};
 use super::scene::{load_scene, Loaded, SceneSource};
 use apf::filter::{Likelihood, LikelihoodModel};
 use apf::render::Renderer;
@@ -64,7 +65,7 @@ enum Model {
 /// for, 31 bad input (scene, camera or observed image).
 pub fn run(request: &Request) -> u8 {
     if request.out.is_none() && request.preview.is_none() && request.observed.is_none() {
-        eprintln!("error: nothing to do: give --out, --preview or --observed");
+        errln!("error: nothing to do: give --out, --preview or --observed");
         return exit::USAGE;
     }
     let Loaded {
@@ -74,7 +75,7 @@ pub fn run(request: &Request) -> u8 {
         Err(code) => return code,
     };
     for violation in violations(&scene.graph, &database, &ValidityOptions::default()) {
-        eprintln!("warning: the scene is not physically valid: {violation}");
+        errln!("warning: the scene is not physically valid: {violation}");
     }
     let camera = match super::input::load_camera(request.camera.as_deref()) {
         Ok(camera) => camera,
@@ -89,7 +90,7 @@ pub fn run(request: &Request) -> u8 {
     let renderer = match Renderer::new(working, &database, &table) {
         Ok(renderer) => renderer,
         Err(error) => {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             return exit::INPUT_ERROR;
         }
     };
@@ -100,7 +101,7 @@ pub fn run(request: &Request) -> u8 {
         Noise::None => ideal.clone(),
         Noise::Kinect => KinectNoise::default().apply(&ideal, &working, request.seed),
     };
-    eprintln!(
+    errln!(
         "rendered {} x {} in {:.2} ms: {} valid pixels",
         image.width(),
         image.height(),
@@ -116,7 +117,7 @@ pub fn run(request: &Request) -> u8 {
             image.write_png(path)
         };
         if let Err(error) = result {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             return exit::INPUT_ERROR;
         }
     }
@@ -124,7 +125,7 @@ pub fn run(request: &Request) -> u8 {
         let observed = match DepthImage::read_png(path, &camera) {
             Ok(observed) => observed.downsampled(request.downsample),
             Err(error) => {
-                eprintln!("error: {error}");
+                errln!("error: {error}");
                 return exit::INPUT_ERROR;
             }
         };
@@ -135,11 +136,11 @@ pub fn run(request: &Request) -> u8 {
         let likelihood = match Likelihood::new(model, observed, &renderer) {
             Ok(likelihood) => likelihood,
             Err(error) => {
-                eprintln!("error: {}: {error}", path.display());
+                errln!("error: {}: {error}", path.display());
                 return exit::INPUT_ERROR;
             }
         };
-        println!("log p(z | x) = {:.3}", likelihood.score_image(&ideal));
+        outln!("log p(z | x) = {:.3}", likelihood.score_image(&ideal));
     }
     exit::SUCCESS
 }

@@ -2,6 +2,7 @@
 //! display and a report.
 
 use super::exit;
+use super::output::{errln, outln};
 use super::scene::{load_scene, Loaded, SceneSource};
 use apf::agent::trial::{trial, TrialResult};
 use apf::agent::AgentConfig;
@@ -28,10 +29,10 @@ pub struct WorldOptions {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Probability that a grasp fails (the object drops to a random free spot).
-    #[arg(long, default_value_t = 0.0, value_name = "P")]
+    #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = super::values::probability, allow_hyphen_values = true)]
     failure_rate: f64,
     /// Standard deviation of where placed objects land, millimetres.
-    #[arg(long, default_value_t = 2.0, value_name = "MM")]
+    #[arg(long, default_value_t = 2.0, value_name = "MM", value_parser = super::values::non_negative, allow_hyphen_values = true)]
     placement_noise: f64,
     /// An object that appears mid-task: NAME:GEOMETRY@X,Y[@STEP] (metres on the table; before
     /// observation STEP, default 1). Repeatable. The agent knows it may appear.
@@ -93,19 +94,19 @@ pub fn demo(request: &DemoRequest) -> u8 {
     ) {
         (Ok(domain), Ok(problem)) => (domain, problem),
         _ => {
-            eprintln!("error: the bundled demo files do not parse");
+            errln!("error: the bundled demo files do not parse");
             return exit::INPUT_ERROR;
         }
     };
     let scene = match read_scene(&problem, &database) {
         Ok(scene) => scene,
         Err(error) => {
-            eprintln!("error: the bundled demo scene: {error}");
+            errln!("error: the bundled demo scene: {error}");
             return exit::INPUT_ERROR;
         }
     };
-    println!("apf demo: the cluttered Tower of Colgate (the paper's Fig. 1): a stack of two blocks with the");
-    println!("toothpaste box lying against it. Goal, in the user's order: the toothpaste box between the blocks.");
+    outln!("apf demo: the cluttered Tower of Colgate (the paper's Fig. 1): a stack of two blocks with the");
+    outln!("toothpaste box lying against it. Goal, in the user's order: the toothpaste box between the blocks.");
     execute(
         &scene,
         &domain,
@@ -155,7 +156,7 @@ fn execute(
         && options.placement_noise >= 0.0
         && options.placement_noise.is_finite();
     if !sensible {
-        eprintln!("error: --failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres");
+        errln!("error: --failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres");
         return exit::USAGE;
     }
     let camera = match super::input::load_camera(options.camera.as_deref()) {
@@ -167,14 +168,14 @@ fn execute(
         match parse_surprise(spec) {
             Ok(surprise) if database.get(&surprise.geometry).is_some() => surprises.push(surprise),
             Ok(surprise) => {
-                eprintln!(
+                errln!(
                     "error: --surprise: geometry `{}` is not in the geometry database",
                     surprise.geometry
                 );
                 return exit::INPUT_ERROR;
             }
             Err(message) => {
-                eprintln!("error: {message}");
+                errln!("error: {message}");
                 return exit::USAGE;
             }
         }
@@ -192,8 +193,8 @@ fn execute(
     };
     if let Some(dir) = out {
         if let Err(error) = std::fs::create_dir_all(dir) {
-            eprintln!("error: cannot create {}: {error}", dir.display());
-            return exit::INPUT_ERROR;
+            errln!("error: cannot create {}: {error}", dir.display());
+            return exit::OUTPUT_ERROR;
         }
     }
     let progress = ProgressBar::new_spinner();
@@ -237,7 +238,7 @@ fn execute(
                 }
             );
             if progress.is_hidden() {
-                println!("{line}");
+                outln!("{line}");
             } else {
                 progress.println(line);
             }
@@ -264,22 +265,22 @@ fn execute(
     let result = match result {
         Ok(result) => result,
         Err(error) => {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             return exit::INPUT_ERROR;
         }
     };
     print_summary(&result);
     if let Some(dir) = out {
         if let Some(message) = write_failure {
-            eprintln!("error: {message}");
-            return exit::INPUT_ERROR;
+            errln!("error: {message}");
+            return exit::OUTPUT_ERROR;
         }
         let working = camera.downsampled(agent.filter.downsample);
         if let Err(message) = write_report(dir, scene, options, &result, &tiles, &working) {
-            eprintln!("error: {message}");
-            return exit::INPUT_ERROR;
+            errln!("error: {message}");
+            return exit::OUTPUT_ERROR;
         }
-        println!("report: {}", dir.display());
+        outln!("report: {}", dir.display());
     }
     if result.goal_in_truth {
         exit::SUCCESS
@@ -290,11 +291,11 @@ fn execute(
 
 fn print_summary(result: &TrialResult) {
     let outcome = &result.outcome;
-    println!("{}", outcome.message);
+    outln!("{}", outcome.message);
     for event in &result.events {
-        println!("  world: {event}");
+        outln!("  world: {event}");
     }
-    println!(
+    outln!(
         "goal in the ground truth: {}; {} actions ({} at least), {} replans; {:.2} s ({:.2} s estimating, {:.3} s planning)",
         if result.goal_in_truth { "reached" } else { "NOT reached" },
         outcome.actions,
@@ -315,7 +316,7 @@ fn write_report(
     camera: &Camera,
 ) -> Result<(), String> {
     let write = |name: &str, text: String| {
-        std::fs::write(dir.join(name), text)
+        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
     let summary = serde_json::json!({
@@ -362,8 +363,7 @@ fn write_report(
             image::imageops::replace(&mut strip, observed, x as i64, 0);
             image::imageops::replace(&mut strip, estimate, x as i64, (h + gap) as i64);
         }
-        strip
-            .save(dir.join("timeline.png"))
+        apf::atomic_write::write_png(&dir.join("timeline.png"), strip)
             .map_err(|e| format!("cannot write timeline.png: {e}"))?;
     }
     Ok(())

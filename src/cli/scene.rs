@@ -3,6 +3,8 @@
 
 use super::exit;
 use super::input::{load, load_task_with, load_text};
+use super::output::{errln, out, outln};
+use apf::atomic_write::write_atomic;
 use apf::geometry::GeometryDb;
 use apf::pddl::{print_domain, print_problem};
 use apf::report::{scene_dot, scene_tree, SceneReport};
@@ -43,7 +45,7 @@ pub struct Loaded {
 /// graph, 31 for bad input.
 pub fn load_scene(source: &SceneSource) -> Result<Loaded, u8> {
     let (database, domain_file) = resources(source).map_err(|message| {
-        eprintln!("error: {message}");
+        errln!("error: {message}");
         exit::INPUT_ERROR
     })?;
     let (domain, problem, text) = load_task_with(domain_file, &source.problem)?;
@@ -54,9 +56,9 @@ pub fn load_scene(source: &SceneSource) -> Result<Loaded, u8> {
             database,
         }),
         Err(SceneError::Invalid(found)) => {
-            println!("{}: invalid scene", text.name);
+            outln!("{}: invalid scene", text.name);
             for violation in &found {
-                println!("  - {violation}");
+                outln!("  - {violation}");
             }
             Err(exit::INVALID)
         }
@@ -91,10 +93,10 @@ pub struct Request {
     #[arg(long, value_enum, default_value_t = Rule::CentreOfMass)]
     support_rule: Rule,
     /// How far (metres) a centre or footprint may lie beyond its support.
-    #[arg(long, default_value_t = ValidityOptions::default().support_tolerance, value_name = "METRES")]
+    #[arg(long, default_value_t = ValidityOptions::default().support_tolerance, value_name = "METRES", value_parser = super::values::non_negative, allow_hyphen_values = true)]
     support_tolerance: f64,
     /// How deep (metres) two objects may overlap.
-    #[arg(long, default_value_t = ValidityOptions::default().penetration_tolerance, value_name = "METRES")]
+    #[arg(long, default_value_t = ValidityOptions::default().penetration_tolerance, value_name = "METRES", value_parser = super::values::non_negative, allow_hyphen_values = true)]
     penetration_tolerance: f64,
 }
 
@@ -117,7 +119,7 @@ pub fn run(request: &Request) -> u8 {
         penetration_tolerance: request.penetration_tolerance,
     };
     if !(options.support_tolerance >= 0.0 && options.penetration_tolerance >= 0.0) {
-        eprintln!("error: tolerances must be non-negative numbers of metres");
+        errln!("error: tolerances must be non-negative numbers of metres");
         return exit::USAGE;
     }
     let Loaded {
@@ -130,40 +132,41 @@ pub fn run(request: &Request) -> u8 {
     };
     let found = violations(&scene.graph, &database, &options);
     if let Some(path) = &request.dot {
-        if let Err(error) = std::fs::write(path, scene_dot(&scene.graph)) {
-            eprintln!("error: cannot write {}: {error}", path.display());
-            return exit::INPUT_ERROR;
+        if let Err(error) = write_atomic(path, scene_dot(&scene.graph).as_bytes()) {
+            errln!("error: cannot write {}: {error}", path.display());
+            return exit::OUTPUT_ERROR;
         }
     }
     if let Some(path) = &request.symbolic_domain {
-        if let Err(error) = std::fs::write(path, print_domain(&symbolic_domain(&domain))) {
-            eprintln!("error: cannot write {}: {error}", path.display());
-            return exit::INPUT_ERROR;
+        let text = print_domain(&symbolic_domain(&domain));
+        if let Err(error) = write_atomic(path, text.as_bytes()) {
+            errln!("error: cannot write {}: {error}", path.display());
+            return exit::OUTPUT_ERROR;
         }
     }
     let valid = found.is_empty();
     if request.symbolic {
-        print!(
+        out!(
             "{}",
             print_problem(&write_problem(&scene, &database, PoseFluents::Omit))
         );
     } else if request.json {
         let report = SceneReport::new(&scene, &database, found);
         match serde_json::to_string_pretty(&report) {
-            Ok(text) => println!("{text}"),
+            Ok(text) => outln!("{text}"),
             Err(error) => {
-                eprintln!("error: cannot write JSON: {error}");
+                errln!("error: cannot write JSON: {error}");
                 return exit::INPUT_ERROR;
             }
         }
     } else {
-        print!("{}", scene_tree(&scene, &database));
+        out!("{}", scene_tree(&scene, &database));
         if valid {
-            println!("valid: every object supported, none interpenetrating, clear and handempty consistent");
+            outln!("valid: every object supported, none interpenetrating, clear and handempty consistent");
         } else {
-            println!("invalid scene:");
+            outln!("invalid scene:");
             for violation in &found {
-                println!("  - {violation}");
+                outln!("  - {violation}");
             }
         }
     }
@@ -195,9 +198,9 @@ fn report_error(source: &SourceFile, error: &SceneError) {
     match error.span().filter(|span| span.end > span.start) {
         Some(span) => {
             let at = source.location(span.start);
-            eprintln!("{}:{}:{}: error: {error}", source.name, at.line, at.column);
-            eprintln!("  | {}", source.line_text(at.line).trim_end());
+            errln!("{}:{}:{}: error: {error}", source.name, at.line, at.column);
+            errln!("  | {}", source.line_text(at.line).trim_end());
         }
-        None => eprintln!("{}: error: {error}", source.name),
+        None => errln!("{}: error: {error}", source.name),
     }
 }

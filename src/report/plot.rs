@@ -95,7 +95,7 @@ pub fn convergence_plot(
     }
     let image: image::RgbImage = image::ImageBuffer::from_raw(width, height, buffer)
         .ok_or_else(|| PlotError::Draw("buffer size".into()))?;
-    image.save(path).map_err(|e| PlotError::Write {
+    crate::atomic_write::write_png(path, image).map_err(|e| PlotError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
     })
@@ -131,7 +131,7 @@ pub fn residual_png(
     let image: image::RgbImage =
         image::ImageBuffer::from_raw(observed.width(), observed.height(), pixels)
             .ok_or_else(|| PlotError::Draw("image sizes differ".into()))?;
-    image.save(path).map_err(|e| PlotError::Write {
+    crate::atomic_write::write_png(path, image).map_err(|e| PlotError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
     })

@@ -241,7 +241,7 @@ impl DepthImage {
                     message: "the buffer does not match the size".into(),
                 }
             })?;
-        buffer.save(path).map_err(|error| DepthError::Write {
+        crate::atomic_write::write_png(path, buffer).map_err(|error| DepthError::Write {
             path: path.display().to_string(),
             message: error.to_string(),
         })
@@ -250,12 +250,10 @@ impl DepthImage {
     /// Writes a picture for people: depth colour-mapped from near (yellow) to far (blue)
     /// between the image's own nearest and farthest reading, invalid pixels black.
     pub fn write_preview(&self, path: &Path) -> Result<(), DepthError> {
-        self.preview()
-            .save(path)
-            .map_err(|error| DepthError::Write {
-                path: path.display().to_string(),
-                message: error.to_string(),
-            })
+        crate::atomic_write::write_png(path, self.preview()).map_err(|error| DepthError::Write {
+            path: path.display().to_string(),
+            message: error.to_string(),
+        })
     }
 
     /// The picture [`DepthImage::write_preview`] writes.
