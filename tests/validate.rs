@@ -44,19 +44,28 @@ plan_case!(
     "1"
 );
 plan_case!(unmet_goal_exits_1, "stops-short.plan", false, "1");
+// As VAL judges them: a step that names no action instance of the domain makes the plan
+// invalid (exit 1), it does not make the input bad.
 plan_case!(
-    unknown_object_is_bad_input,
+    unknown_object_is_an_invalid_plan,
     "unknown-object.plan",
     false,
-    "31"
+    "1"
 );
 plan_case!(
-    plan_for_another_domain_is_bad_input,
+    plan_for_another_domain_is_an_invalid_plan,
     "other-domain.plan",
     false,
-    "31"
+    "1"
+);
+plan_case!(
+    wrong_arity_is_an_invalid_plan,
+    "wrong-arity.plan",
+    false,
+    "1"
 );
 plan_case!(truncated_plan_is_bad_input, "truncated.plan", false, "31");
 plan_case!(garbage_is_bad_input, "garbage.plan", false, "31");
-plan_case!(empty_file_is_bad_input, "empty.plan", false, "31");
+// An empty plan file is the empty plan, as IPC and VAL read it: here the goal is unmet.
+plan_case!(empty_file_is_the_empty_plan, "empty.plan", false, "1");
 plan_case!(missing_plan_file_is_bad_input, "no-such.plan", false, "31");

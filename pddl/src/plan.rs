@@ -14,7 +14,7 @@
 //! ```
 
 use crate::ast::{Name, Span};
-use crate::diagnostic::{Diagnostic, DiagnosticKind};
+use crate::diagnostic::Diagnostic;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -81,16 +81,16 @@ impl fmt::Display for Cost {
     }
 }
 
-/// Reads a plan. A file with nothing but whitespace is an error (a plan of no steps is written
-/// with its cost line, `; cost = 0 (unit cost)`).
+/// Reads a plan. A file with nothing but whitespace and comments is the empty plan, as IPC
+/// and VAL read it (valid exactly when the goal holds in the initial state).
+///
+/// ```
+/// assert!(apf_pddl::plan::parse_plan("").unwrap().steps.is_empty());
+/// assert!(apf_pddl::plan::parse_plan("; cost = 0 (unit cost)\n").unwrap().steps.is_empty());
+/// ```
 pub fn parse_plan(text: &str) -> Result<Plan, Diagnostic> {
     if text.trim().is_empty() {
-        return Err(Diagnostic::error(
-            DiagnosticKind::Empty,
-            Span::new(text.len(), text.len()),
-            "expected `(action arg ...)` lines, or `; cost = 0` for a plan of no steps",
-        )
-        .with_help("a plan of no steps is written as its cost line: `; cost = 0 (unit cost)`"));
+        return Ok(Plan::default());
     }
     crate::parse::plan(text)
 }

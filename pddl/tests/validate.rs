@@ -222,8 +222,13 @@ fn plans_with_timestamps_durations_and_comments_parse() {
 
 #[test]
 fn bad_plans_are_located_errors() {
-    assert_eq!(parse_plan("").unwrap_err().kind, DiagnosticKind::Empty);
-    assert_eq!(parse_plan(" \n\t").unwrap_err().kind, DiagnosticKind::Empty);
+    // Nothing but whitespace and comments is the empty plan, as IPC and VAL read it.
+    assert!(parse_plan("").unwrap().steps.is_empty());
+    assert!(parse_plan(" \n\t").unwrap().steps.is_empty());
+    assert!(parse_plan("; cost = 0 (unit cost)\n")
+        .unwrap()
+        .steps
+        .is_empty());
     for garbage in [
         "(switch-on a",
         "switch-on a",

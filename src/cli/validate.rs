@@ -2,12 +2,14 @@
 
 use super::exit;
 use super::input::{load_task, print_diagnostics, read_source};
+use super::output::{errln, outln};
 use apf_pddl::plan::parse_plan;
 use apf_pddl::validate::{validate_with_trace, Verdict};
 use std::path::Path;
 
-/// Runs the subcommand; returns the exit code: 0 valid, 1 invalid, 31 bad input (including a
-/// plan that does not fit the task: an unknown action or object, a wrong number of arguments).
+/// Runs the subcommand; returns the exit code: 0 valid, 1 invalid (including a step with an
+/// unknown action or object, or the wrong number of arguments, as VAL judges it), 31 bad input
+/// (an unreadable file, a syntax or semantic error in domain, problem or plan).
 pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
     let (domain, problem) = match load_task(domain, problem) {
         Ok(task) => task,
@@ -20,7 +22,7 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
             return exit::INPUT_ERROR;
         }
         Err(message) => {
-            eprintln!("error: {message}");
+            errln!("error: {message}");
             return exit::INPUT_ERROR;
         }
     };
@@ -34,30 +36,26 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
     let (verdict, trace) = validate_with_trace(&domain, &problem, &plan);
     if verbose {
         for (index, step) in trace.iter().enumerate() {
-            println!("step {} {} (cost {})", index + 1, step.text, step.cost);
+            outln!("step {} {} (cost {})", index + 1, step.text, step.cost);
             for fact in &step.added {
-                println!("  + {fact}");
+                outln!("  + {fact}");
             }
             for fact in &step.deleted {
-                println!("  - {fact}");
+                outln!("  - {fact}");
             }
         }
     }
     match verdict {
         Verdict::Valid { cost, steps } => {
-            println!("Plan valid: {steps} steps, cost {cost}");
+            outln!("Plan valid: {steps} steps, cost {cost}");
             exit::SUCCESS
         }
+        // As VAL: a step naming an unknown action or object, or with the wrong number of
+        // arguments, cannot be executed, so the plan is invalid; input errors are for files that
+        // cannot be read or parsed.
         Verdict::Invalid(fault) => {
-            println!("Plan invalid: {fault}");
-            if fault.is_foreign() {
-                eprintln!(
-                    "error: the plan does not fit this domain and problem (is it a plan for another task?)"
-                );
-                exit::INPUT_ERROR
-            } else {
-                exit::INVALID
-            }
+            outln!("Plan invalid: {fault}");
+            exit::INVALID
         }
     }
 }
