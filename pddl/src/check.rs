@@ -254,12 +254,43 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A type declared twice (storage's `area - object` and `area crate - surface`) is a
+    /// warning, not an error: Fast Downward and VAL accept it, and Fast Downward makes the type
+    /// a subtype of every parent it is given, which is what [`Domain::type_parents`] does too.
+    fn check_type_redeclared<'n>(&mut self, name: &'n Name, seen: &mut HashMap<&'n str, Span>) {
+        let Some(first) = seen.insert(name.as_str(), name.span) else {
+            return;
+        };
+        let parents: Vec<&str> = self
+            .domain
+            .type_parents()
+            .get(name.as_str())
+            .map(|parents| parents.to_vec())
+            .unwrap_or_default();
+        self.push(
+            Diagnostic::warning(
+                DiagnosticKind::Duplicate {
+                    what: "type".into(),
+                    name: name.text.clone(),
+                },
+                name.span,
+                "a type of this name is already declared",
+            )
+            .with_related(first, "first declared here")
+            .with_help(format!(
+                "as in Fast Downward, `{}` is a subtype of every parent it is given: {}",
+                name.text,
+                parents.join(", ")
+            )),
+        );
+    }
+
     fn check_type_declarations(&mut self) {
         let domain = self.domain;
         let mut seen = HashMap::default();
         for declared in &domain.types {
             if declared.item.as_str() != "object" {
-                self.check_unique("type", &declared.item, &mut seen);
+                self.check_type_redeclared(&declared.item, &mut seen);
             }
             if self.types.on_cycle(declared.item.as_str()) {
                 self.push(Diagnostic::error(

@@ -38,6 +38,7 @@
 
 pub mod ast;
 pub mod check;
+pub mod deadline;
 pub mod diagnostic;
 pub mod ground;
 pub mod heuristics;

@@ -12,7 +12,8 @@
 //! ```
 
 use crate::ast::{Domain, Problem};
-use crate::ground::{ground, GroundError, GroundStats};
+use crate::deadline::Clock;
+use crate::ground::{ground_with, GroundError, GroundStats};
 use crate::heuristics::{HeuristicError, HeuristicKind};
 use crate::plan::{Cost, Plan, PlanStep};
 use crate::search::{search, Limits, Outcome, SearchKind, Statistics};
@@ -24,12 +25,16 @@ use std::time::{Duration, Instant};
 pub struct Options {
     /// The search engine.
     pub search: SearchKind,
-    /// The heuristic; `None` picks LM-cut, or h_max where the task has conditional effects.
+    /// The heuristic; `None` picks LM-cut, or h_max where the task has conditional effects or
+    /// derived predicates (which LM-cut refuses).
     pub heuristic: Option<HeuristicKind>,
     /// Weighted A*'s weight.
     pub weight: u64,
-    /// Wall-clock limit from the call.
+    /// Time limit from the call, by `clock`, over every phase (grounding, heuristic, search).
     pub time_limit: Option<Duration>,
+    /// Which clock the time limit counts: wall-clock time (the default) or CPU time, as Fast
+    /// Downward's driver counts it.
+    pub clock: Clock,
     /// Resident memory limit in MiB.
     pub memory_limit_mib: Option<u64>,
 }
@@ -41,6 +46,7 @@ impl Default for Options {
             heuristic: None,
             weight: 1,
             time_limit: None,
+            clock: Clock::Wall,
             memory_limit_mib: None,
         }
     }
@@ -86,13 +92,16 @@ pub fn solve(
 ) -> Result<Solution, PlannerError> {
     let mut limits = Limits {
         time: options.time_limit,
+        clock: options.clock,
         memory_mib: options.memory_limit_mib,
         ..Limits::default()
     };
     solve_with(domain, problem, options, &mut limits)
 }
 
-/// [`solve`] with caller-provided limits (a start instant, a progress callback).
+/// [`solve`] with caller-provided limits (a start instant, a progress callback). The time
+/// limit holds in every phase: a limit reached while grounding or building the heuristic
+/// ends with [`Outcome::OutOfTime`], as one reached while searching does.
 pub fn solve_with(
     domain: &Domain,
     problem: &Problem,
@@ -100,17 +109,42 @@ pub fn solve_with(
     limits: &mut Limits<'_>,
 ) -> Result<Solution, PlannerError> {
     let start = Instant::now();
-    let grounded = ground(domain, problem)?;
+    let deadline = limits.deadline();
+    let out_of_time = |grounding_time: f64, task: Task| Solution {
+        outcome: Outcome::OutOfTime,
+        plan: Plan { steps: Vec::new() },
+        cost: Cost::Unit(0),
+        heuristic: options.heuristic.unwrap_or(HeuristicKind::LmCut),
+        ground: GroundStats::default(),
+        grounding_time,
+        statistics: Statistics::default(),
+        task,
+    };
+    let grounded = match ground_with(domain, problem, &deadline) {
+        Ok(grounded) => grounded,
+        Err(GroundError::OutOfTime(_)) => {
+            return Ok(out_of_time(start.elapsed().as_secs_f64(), Task::default()))
+        }
+        Err(error) => return Err(error.into()),
+    };
     let grounding_time = start.elapsed().as_secs_f64();
     let task = grounded.task;
-    let heuristic_kind = options
-        .heuristic
-        .unwrap_or(if task.has_conditional_effects() {
-            HeuristicKind::HMax
-        } else {
-            HeuristicKind::LmCut
-        });
+    let heuristic_kind =
+        options
+            .heuristic
+            .unwrap_or(if task.has_conditional_effects() || task.has_axioms() {
+                HeuristicKind::HMax
+            } else {
+                HeuristicKind::LmCut
+            });
     let mut heuristic = heuristic_kind.build(&task)?;
+    if deadline.expired() {
+        drop(heuristic);
+        return Ok(Solution {
+            ground: grounded.stats,
+            ..out_of_time(grounding_time, task)
+        });
+    }
     let result = if grounded.goal_unreachable {
         crate::search::SearchResult {
             outcome: Outcome::Unsolvable,

@@ -5,6 +5,10 @@
 //! ([`State`]), one bit per [`FactId`]; every id vector in a task is sorted and free of
 //! duplicates (see [`Task::new`]).
 //!
+//! Derived facts (PDDL axioms, `:derived`) are part of the state too, but no operator sets
+//! them: [`Task::initial_state`] and [`Task::apply_into`] recompute them from the basic facts
+//! with the task's [`Axiom`]s, layer by layer, so that every state a search sees is complete.
+//!
 //! ```
 //! use apf_pddl::task::{FactId, Operator, Task};
 //! // Two facts, `a` and `b`; one operator that turns `a` into `b`.
@@ -16,6 +20,10 @@
 //! assert!(task.is_goal(&next));
 //! ```
 
+mod axioms;
+
+pub use axioms::Axiom;
+use axioms::AxiomEvaluator;
 use serde::Serialize;
 use std::fmt;
 
@@ -110,6 +118,20 @@ pub enum TaskError {
         /// How many facts there are.
         facts: usize,
     },
+    /// A derived fact depends on its own falsity through a cycle of axioms.
+    #[error("the axioms are not stratified: fact {fact} is derived from its own negation through a cycle")]
+    NotStratified {
+        /// A fact on the cycle.
+        fact: u32,
+    },
+    /// An operator sets a fact that axioms derive.
+    #[error("operator {operator} changes fact {fact}, which axioms derive")]
+    DerivedEffect {
+        /// The operator's name.
+        operator: String,
+        /// The fact.
+        fact: u32,
+    },
 }
 
 /// A state: one bit per fact, packed into 64-bit words.
@@ -122,7 +144,7 @@ pub fn holds(state: &[u64], fact: FactId) -> bool {
 }
 
 #[inline]
-fn set(state: &mut [u64], fact: FactId, value: bool) {
+pub(crate) fn set(state: &mut [u64], fact: FactId, value: bool) {
     let word = &mut state[fact.index() / 64];
     let bit = 1u64 << (fact.index() % 64);
     if value {
@@ -133,7 +155,7 @@ fn set(state: &mut [u64], fact: FactId, value: bool) {
 }
 
 /// A grounded planning task.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct Task {
     /// Each fact's name, as `(on a b)`.
     pub facts: Vec<String>,
@@ -147,6 +169,12 @@ pub struct Task {
     pub negative_goal: Vec<FactId>,
     /// Whether every operator costs 1, as in a task without action costs.
     pub unit_cost: bool,
+    /// The axioms deriving the derived facts (empty for most tasks); set with
+    /// [`Task::set_axioms`].
+    pub axioms: Vec<Axiom>,
+    /// The axioms' layers and index, rebuilt by [`Task::normalize`].
+    #[serde(skip)]
+    pub(crate) evaluator: AxiomEvaluator,
 }
 
 impl Task {
@@ -165,11 +193,31 @@ impl Task {
             goal,
             negative_goal: Vec::new(),
             unit_cost,
+            axioms: Vec::new(),
+            evaluator: AxiomEvaluator::default(),
         };
         task.normalize()?;
         Ok(task)
     }
 
+    /// Gives the task axioms: their heads become derived facts, recomputed in every state.
+    /// Fails if an operator changes a derived fact or the axioms are not stratified.
+    ///
+    /// ```
+    /// use apf_pddl::task::{Axiom, FactId, Operator, Task};
+    /// // `lit` is basic; `dark` is derived: it holds while `lit` does not.
+    /// let on = Operator::new("(switch-on)", vec![], vec![FactId(0)], vec![], 1);
+    /// let mut task = Task::new(vec!["lit".into(), "dark".into()], vec![on], vec![], vec![FactId(0)]).unwrap();
+    /// task.set_axioms(vec![Axiom { condition: vec![], negative_condition: vec![FactId(0)], head: FactId(1) }]).unwrap();
+    /// let start = task.initial_state();
+    /// assert!(apf_pddl::task::holds(&start, FactId(1)));
+    /// let next = task.successor(&task.operators[0], &start);
+    /// assert!(!apf_pddl::task::holds(&next, FactId(1)));
+    /// ```
+    pub fn set_axioms(&mut self, axioms: Vec<Axiom>) -> Result<(), TaskError> {
+        self.axioms = axioms;
+        self.normalize()
+    }
     /// Sorts and deduplicates every id list; checks that every id names a fact.
     pub fn normalize(&mut self) -> Result<(), TaskError> {
         let facts = self.facts.len();
@@ -204,7 +252,44 @@ impl Task {
                 check(&mut effect.delete, &context)?;
             }
         }
+        for axiom in &mut self.axioms {
+            check(&mut axiom.condition, &|| "an axiom".into())?;
+            check(&mut axiom.negative_condition, &|| "an axiom".into())?;
+            check(&mut vec![axiom.head], &|| "an axiom".into())?;
+        }
+        self.evaluator = AxiomEvaluator::new(&self.axioms, facts)?;
+        let derived = self.evaluator.derived();
+        for op in &self.operators {
+            let changed = op.add.iter().chain(&op.delete).chain(
+                op.conditional
+                    .iter()
+                    .flat_map(|effect| effect.add.iter().chain(&effect.delete)),
+            );
+            for fact in changed {
+                if derived.binary_search(fact).is_ok() {
+                    return Err(TaskError::DerivedEffect {
+                        operator: op.name.clone(),
+                        fact: fact.0,
+                    });
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// Whether the task has axioms (derived facts).
+    pub fn has_axioms(&self) -> bool {
+        !self.axioms.is_empty()
+    }
+
+    /// The derived facts (heads of axioms), sorted.
+    pub fn derived_facts(&self) -> &[FactId] {
+        self.evaluator.derived()
+    }
+
+    /// Recomputes the derived facts of `state` from its basic facts.
+    pub fn evaluate_axioms(&self, state: &mut [u64]) {
+        self.evaluator.evaluate(&self.axioms, state);
     }
 
     /// How many 64-bit words a state takes.
@@ -218,6 +303,7 @@ impl Task {
         for &fact in &self.initial {
             set(&mut state, fact, true);
         }
+        self.evaluate_axioms(&mut state);
         state
     }
 
@@ -244,7 +330,8 @@ impl Task {
         next
     }
 
-    /// Writes the successor into `next`, which must hold a copy of `state`.
+    /// Writes the successor into `next`, which must hold a copy of `state`; derived facts are
+    /// recomputed.
     pub fn apply_into(&self, op: &Operator, state: &[u64], next: &mut [u64]) {
         for &fact in &op.delete {
             set(next, fact, false);
@@ -269,6 +356,7 @@ impl Task {
                 set(next, fact, true);
             }
         }
+        self.evaluate_axioms(next);
     }
 
     /// Whether any operator has conditional effects.

@@ -1,9 +1,11 @@
-//! `apf plan DOMAIN PROBLEM`: ground, search, print an IPC plan (stdout) and statistics (stderr).
+//! `apf plan [DOMAIN] PROBLEM`: ground, search, print an IPC plan (stdout) and statistics
+//! (stderr).
 
 use super::exit;
 use super::input::load_task;
 use super::output::{errln, out};
 use apf::atomic_write::write_atomic;
+use apf_pddl::deadline::{Clock, Deadline};
 use apf_pddl::heuristics::HeuristicKind;
 use apf_pddl::plan::write_plan;
 use apf_pddl::planner::{solve_with, Options, PlannerError};
@@ -14,10 +16,11 @@ use std::time::{Duration, Instant};
 /// What `apf plan` takes.
 #[derive(clap::Args)]
 pub struct Request {
-    /// The domain file.
-    pub domain: PathBuf,
-    /// The problem file.
-    pub problem: PathBuf,
+    /// The domain file and the problem file; given the problem alone, the domain beside it,
+    /// found as Fast Downward's driver finds it (`domain.pddl`, `PROBLEM-domain.pddl`,
+    /// `domain_PROBLEM`, ...).
+    #[arg(num_args = 1..=2, required = true, value_name = "[DOMAIN] PROBLEM")]
+    pub files: Vec<PathBuf>,
     /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
     #[arg(long, default_value = "astar")]
     pub search: SearchKind,
@@ -32,6 +35,10 @@ pub struct Request {
     /// `30m`, `1h`.
     #[arg(long, value_name = "SECS", value_parser = super::values::time_limit, allow_hyphen_values = true)]
     pub time_limit: Option<Duration>,
+    /// Which clock the time limit counts: wall, or cpu (the process's CPU time, as Fast
+    /// Downward's driver counts it).
+    #[arg(long, default_value = "wall", value_name = "wall|cpu")]
+    pub clock: Clock,
     /// Resident memory limit: MiB, or with Fast Downward's suffixes `500M`, `4G`.
     #[arg(long, value_name = "MB", value_parser = super::values::memory_limit, allow_hyphen_values = true)]
     pub memory_limit: Option<u64>,
@@ -50,7 +57,31 @@ pub fn run(request: &Request) -> u8 {
     if let Some(mib) = request.memory_limit {
         super::memory::set_limit(mib);
     }
-    let (domain, problem) = match load_task(&request.domain, &request.problem) {
+    let time_limit = request.time_limit;
+    // Parsing does not poll the limit: past it by a quarter second, this thread ends the run
+    // with Fast Downward's out-of-time code. It is stopped once planning has returned.
+    let watchdog = Deadline::new(request.clock, start, time_limit).watchdog(
+        Duration::from_millis(250),
+        || {
+            errln!("time limit reached");
+            std::process::exit(i32::from(Outcome::OutOfTime.exit_code()));
+        },
+    );
+    let (domain_path, problem_path) = match request.files.as_slice() {
+        [domain, problem] => (domain.clone(), problem.clone()),
+        [problem] => match find_domain(problem) {
+            Some(domain) => (domain, problem.clone()),
+            None => {
+                errln!(
+                    "error: no domain given, and no domain file beside {} (domain.pddl, ...)",
+                    problem.display()
+                );
+                return exit::USAGE;
+            }
+        },
+        _ => return exit::USAGE,
+    };
+    let (domain, problem) = match load_task(&domain_path, &problem_path) {
         Ok(task) => task,
         Err(code) => return code,
     };
@@ -58,7 +89,8 @@ pub fn run(request: &Request) -> u8 {
         search: request.search,
         heuristic: request.heuristic,
         weight: request.weight,
-        time_limit: request.time_limit,
+        time_limit,
+        clock: request.clock,
         memory_limit_mib: request.memory_limit,
     };
     let mut report = |progress: &Progress| {
@@ -72,12 +104,15 @@ pub fn run(request: &Request) -> u8 {
     };
     let mut limits = Limits {
         time: options.time_limit,
+        clock: options.clock,
         start,
         memory_mib: options.memory_limit_mib,
         progress: Some(&mut report),
         progress_interval: Duration::from_secs(5),
     };
-    let solution = match solve_with(&domain, &problem, &options, &mut limits) {
+    let planned = solve_with(&domain, &problem, &options, &mut limits);
+    drop(watchdog);
+    let solution = match planned {
         Ok(solution) => solution,
         Err(error) => {
             errln!("error: {error}");
@@ -170,4 +205,27 @@ fn write_stats(
     let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
     write_atomic(path, (text + "\n").as_bytes())
         .map_err(|error| format!("{}: cannot write: {error}", path.display()))
+}
+
+/// The domain file Fast Downward's driver pairs with `problem`, in its order of preference.
+fn find_domain(problem: &Path) -> Option<PathBuf> {
+    let folder = problem.parent().unwrap_or(Path::new("."));
+    let name = problem.file_name()?.to_str()?;
+    let (stem, extension) = name.rsplit_once('.').unwrap_or((name, ""));
+    let extension = if extension.is_empty() {
+        String::new()
+    } else {
+        format!(".{extension}")
+    };
+    let prefix: String = name.chars().take(3).collect();
+    [
+        "domain.pddl".to_string(),
+        format!("{stem}-domain{extension}"),
+        format!("{prefix}-domain.pddl"),
+        format!("domain_{name}"),
+        format!("domain-{name}"),
+    ]
+    .into_iter()
+    .map(|candidate| folder.join(candidate))
+    .find(|candidate| candidate.is_file() && candidate != problem)
 }

@@ -11,7 +11,8 @@ use super::objects::Universe;
 use super::reachability::{ground_over, GroundAtom, Reachable};
 use super::{GroundError, GroundStats, Grounded};
 use crate::ast::{ArithmeticOperator, InitElement, Optimization, Problem};
-use crate::task::{ConditionalEffect, FactId, Operator, Task};
+use crate::deadline::Poll;
+use crate::task::{Axiom, ConditionalEffect, FactId, Operator, Task};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 pub(crate) fn build(
@@ -21,6 +22,7 @@ pub(crate) fn build(
     predicate_names: &[String],
     goal_predicate: u32,
     reachable: Reachable,
+    poll: &Poll,
 ) -> Result<Grounded, GroundError> {
     let fluent: HashSet<u32> = schemas
         .iter()
@@ -97,24 +99,37 @@ pub(crate) fn build(
         }
     }
     let mut operators = Vec::new();
+    let mut axioms = Vec::new();
     for (index, schema) in schemas.iter().enumerate() {
         if index == goal_schema && (plain_goal || goal_unreachable) {
             continue;
         }
         for parameters in &reachable.bindings[index] {
+            poll.tick()?;
             for (parameter, &object) in schema.parameters.iter().zip(parameters.iter()) {
                 binding[parameter.index as usize] = object;
             }
-            operators.extend(context.operators(schema, parameters, &mut binding, use_costs)?);
+            if schema.axiom {
+                axioms.extend(context.axioms(schema, &binding)?);
+            } else {
+                operators.extend(context.operators(schema, parameters, &mut binding, use_costs)?);
+            }
         }
     }
+    let derived: HashSet<u32> = schemas
+        .iter()
+        .filter(|schema| schema.axiom)
+        .flat_map(|schema| schema.effects.iter().map(|effect| effect.atom.predicate))
+        .collect();
     if (plain_goal || goal_unreachable) && fact_ids.remove(&goal_atom).is_some() {
         // Numbered last and used by no operator: dropping it renumbers nothing.
         facts.pop();
     }
+    // Derived atoms in `:init` mean nothing: axioms alone decide them.
     let initial: Vec<FactId> = reachable
         .initial
         .iter()
+        .filter(|atom| !derived.contains(&atom[0]))
         .filter_map(|atom| fact_ids.get(atom).copied())
         .collect();
     let mut task = Task {
@@ -124,9 +139,13 @@ pub(crate) fn build(
         goal,
         negative_goal,
         unit_cost: !use_costs,
+        ..Task::default()
     };
     task.normalize()
         .expect("grounding only produces ids of facts it numbered");
+    if let Err(error) = task.set_axioms(axioms) {
+        return Err(super::task_error(&task, error));
+    }
     // An operator that only re-adds facts its precondition already requires changes nothing:
     // logistics' truck driven from a place to itself. Search would only generate self-loops.
     task.operators.retain(|op| {
@@ -274,6 +293,24 @@ impl Context<'_> {
                     .collect()
             }
         })
+    }
+
+    /// The ground axioms of a derived predicate's rule under `binding`: one per disjunct of its
+    /// grounded body. A rule whose body folds to true derives its head unconditionally.
+    fn axioms(&self, schema: &Schema, binding: &[u32]) -> Result<Vec<Axiom>, GroundError> {
+        let head = Self::ground(&schema.effects[0].atom, binding);
+        let Some(&head) = self.fact_ids.get(&head) else {
+            return Ok(Vec::new());
+        };
+        Ok(self
+            .disjuncts(&schema.precondition, binding)?
+            .into_iter()
+            .map(|(condition, negative_condition)| Axiom {
+                condition,
+                negative_condition,
+                head,
+            })
+            .collect())
     }
 
     /// The ground operators of one binding: one per disjunct of its grounded precondition.

@@ -29,7 +29,8 @@ mod reachability;
 mod relevance;
 
 use crate::ast::{Domain, Problem};
-use crate::task::Task;
+use crate::deadline::{Deadline, OutOfTime, Poll};
+use crate::task::{Task, TaskError};
 use rustc_hash::FxHashMap as HashMap;
 use serde::Serialize;
 
@@ -45,6 +46,12 @@ pub enum GroundError {
     /// A formula whose disjunctive normal form is too large.
     #[error("a precondition or goal has more than {0} disjuncts in disjunctive normal form")]
     TooDisjunctive(usize),
+    /// The time limit ran out while grounding.
+    #[error(transparent)]
+    OutOfTime(#[from] OutOfTime),
+    /// Derived predicates that depend on their own negation.
+    #[error("the derived predicates are not stratified: `{0}` depends on its own negation")]
+    NotStratified(String),
     /// An action cost that is not a non-negative integer, or has no value.
     #[error("action `{action}` costs {cost}: costs must be non-negative integers, as Fast Downward requires")]
     BadCost {
@@ -82,13 +89,22 @@ pub struct Grounded {
 /// The artificial fact the goal schemas add when the goal is not a plain conjunction.
 const GOAL_PREDICATE: &str = "apf-goal-reached";
 
-/// Grounds `problem` of `domain`. Derived predicates are not supported by the planner yet.
+/// Grounds `problem` of `domain`; derived predicates become the task's axioms.
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, GroundError> {
-    if !domain.derived.is_empty() {
-        return Err(GroundError::Unsupported(
-            "derived predicates (`:derived`); `apf validate` handles them, the planner does not yet".into(),
-        ));
-    }
+    ground_with(domain, problem, &Deadline::none())
+}
+
+/// [`ground`] under a time limit, polled in every step; `GroundError::OutOfTime` when it runs
+/// out.
+pub fn ground_with(
+    domain: &Domain,
+    problem: &Problem,
+    deadline: &Deadline,
+) -> Result<Grounded, GroundError> {
+    // A few hundred of the innermost steps take microseconds: the limit is seen within
+    // milliseconds, and clock reads cost nothing measurable.
+    let poll = Poll::new(*deadline, 256);
+    poll.tick()?;
     let universe = objects::Universe::new(domain, problem);
     let mut predicates: HashMap<String, u32> = HashMap::default();
     let mut predicate_names = Vec::new();
@@ -103,13 +119,16 @@ pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, GroundErro
             (predicate_names.len() - 1) as u32
         });
     }
-    let mut normalizer = normalize::Normalizer::new(&universe, &predicates);
+    let mut normalizer = normalize::Normalizer::new(&universe, &predicates, &poll);
     let mut schemas = Vec::new();
     for action in &domain.actions {
         schemas.push(normalizer.action(action)?);
     }
+    for rule in &domain.derived {
+        schemas.push(normalizer.axiom(rule)?);
+    }
     schemas.push(normalizer.goal(&problem.goal, predicates[GOAL_PREDICATE])?);
-    let reachable = reachability::explore(&schemas, &universe, problem, &predicates)?;
+    let reachable = reachability::explore(&schemas, &universe, problem, &predicates, &poll)?;
     let mut grounded = instantiate::build(
         &schemas,
         &universe,
@@ -117,9 +136,26 @@ pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, GroundErro
         &predicate_names,
         predicates[GOAL_PREDICATE],
         reachable,
+        &poll,
     )?;
-    relevance::prune(&mut grounded.task);
+    deadline.check()?;
+    if let Err(error) = relevance::prune(&mut grounded.task) {
+        return Err(task_error(&grounded.task, error));
+    }
     grounded.stats.facts = grounded.task.facts.len();
     grounded.stats.operators = grounded.task.operators.len();
     Ok(grounded)
+}
+
+/// A task-building error in terms of the PDDL the task came from.
+fn task_error(task: &Task, error: TaskError) -> GroundError {
+    let name = |fact: u32| task.facts.get(fact as usize).cloned().unwrap_or_default();
+    match error {
+        TaskError::NotStratified { fact } => GroundError::NotStratified(name(fact)),
+        TaskError::DerivedEffect { operator, fact } => GroundError::Unsupported(format!(
+            "action {operator} changes `{}`, a derived predicate",
+            name(fact)
+        )),
+        other => GroundError::Unsupported(other.to_string()),
+    }
 }

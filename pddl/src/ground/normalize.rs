@@ -14,6 +14,7 @@
 use super::objects::{ObjectId, Universe};
 use super::GroundError;
 use crate::ast::*;
+use crate::deadline::Poll;
 use rustc_hash::FxHashMap as HashMap;
 
 /// A variable's index in a schema's binding, or an object.
@@ -144,6 +145,9 @@ pub(crate) struct Schema {
     pub cost: Vec<CostTerm>,
     /// Whether this schema is the artificial goal action (not part of any plan).
     pub artificial: bool,
+    /// Whether this schema is a derived predicate's rule: its one effect is the head, and it
+    /// grounds to axioms, not operators.
+    pub axiom: bool,
 }
 
 /// How many slots a binding of any of `schemas` needs: one per variable index.
@@ -191,13 +195,21 @@ pub(crate) struct Normalizer<'a> {
     pub universe: &'a Universe,
     pub predicates: &'a HashMap<String, u32>,
     next_variable: u32,
+    /// Quantifier expansion can blow up (a `forall` over thousands of objects, nested):
+    /// it polls the time limit.
+    poll: &'a Poll,
 }
 
 impl<'a> Normalizer<'a> {
-    pub fn new(universe: &'a Universe, predicates: &'a HashMap<String, u32>) -> Self {
+    pub fn new(
+        universe: &'a Universe,
+        predicates: &'a HashMap<String, u32>,
+        poll: &'a Poll,
+    ) -> Self {
         Normalizer {
             universe,
             predicates,
+            poll,
             next_variable: 0,
         }
     }
@@ -352,6 +364,7 @@ impl<'a> Normalizer<'a> {
             return visit(self, scope);
         };
         for object in self.universe.objects_of(&first.ty) {
+            self.poll.tick()?;
             let inner = scope.with(&first.item.name, Arg::Object(object));
             self.expand(rest, &inner, visit)?;
         }
@@ -389,6 +402,48 @@ impl<'a> Normalizer<'a> {
             effects,
             cost,
             artificial: false,
+            axiom: false,
+        })
+    }
+
+    /// A derived predicate's rule as a schema whose one effect adds the head: relaxed
+    /// reachability then treats it as an action, and grounding turns it into axioms. The body's
+    /// existential witnesses become extra parameters, as for a precondition.
+    pub fn axiom(&mut self, rule: &'a DerivedPredicate) -> Result<Schema, GroundError> {
+        self.next_variable = 0;
+        let mut scope = Scope::default();
+        let mut parameters = Vec::new();
+        let mut head = Vec::new();
+        for parameter in &rule.parameters {
+            let fresh = self.fresh(&parameter.ty);
+            scope = scope.with(&parameter.item.name, Arg::Var(fresh.index));
+            head.push(Arg::Var(fresh.index));
+            parameters.push(fresh);
+        }
+        let predicate = *self
+            .predicates
+            .get(rule.predicate.as_str())
+            .ok_or_else(|| GroundError::Unbound(rule.predicate.text.clone()))?;
+        let mut witnesses = Vec::new();
+        let precondition = self.condition(&rule.formula, &scope, true, Some(&mut witnesses))?;
+        parameters.extend(witnesses);
+        Ok(Schema {
+            name: rule.predicate.text.clone(),
+            visible: rule.parameters.len(),
+            parameters,
+            precondition,
+            effects: vec![LiftedEffect {
+                variables: Vec::new(),
+                condition: Condition::And(Vec::new()),
+                atom: LiftedAtom {
+                    predicate,
+                    args: head,
+                },
+                add: true,
+            }],
+            cost: Vec::new(),
+            artificial: false,
+            axiom: true,
         })
     }
 
@@ -414,6 +469,7 @@ impl<'a> Normalizer<'a> {
             }],
             cost: Vec::new(),
             artificial: true,
+            axiom: false,
         })
     }
 

@@ -11,6 +11,7 @@ use super::normalize::{binding_width, Arg, LiftedAtom, Literal, Schema, UNBOUND}
 use super::objects::{ObjectId, Universe};
 use super::GroundError;
 use crate::ast::{InitElement, Problem};
+use crate::deadline::{OutOfTime, Poll};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::collections::VecDeque;
 
@@ -44,13 +45,16 @@ struct Explorer<'a> {
     bindings: Vec<Vec<Box<[ObjectId]>>>,
     /// Scratch binding, indexed by variable.
     binding: Vec<u32>,
+    /// The time limit, polled in the joins: one trigger can join against many atoms.
+    poll: &'a Poll,
 }
 
-pub(crate) fn explore(
-    schemas: &[Schema],
+pub(crate) fn explore<'a>(
+    schemas: &'a [Schema],
     universe: &Universe,
     problem: &Problem,
     predicates: &HashMap<String, u32>,
+    poll: &'a Poll,
 ) -> Result<Reachable, GroundError> {
     let predicate_count = predicates.len();
     let max_variable = binding_width(schemas);
@@ -66,6 +70,7 @@ pub(crate) fn explore(
         seen: vec![HashSet::default(); schemas.len()],
         bindings: vec![Vec::new(); schemas.len()],
         binding: vec![UNBOUND; max_variable],
+        poll,
     };
     for (index, schema) in schemas.iter().enumerate() {
         let positive: Vec<&LiftedAtom> = schema
@@ -107,6 +112,9 @@ pub(crate) fn explore(
         }
     }
     while let Some(atom_index) = explorer.queue.pop_front() {
+        if poll.is_expired() {
+            return Err(GroundError::OutOfTime(OutOfTime));
+        }
         let atom = explorer.atoms[atom_index].clone();
         let triggers = explorer.triggers[atom[0] as usize].clone();
         for (schema, trigger) in triggers {
@@ -120,6 +128,10 @@ pub(crate) fn explore(
             }
             explorer.unbind(&newly_bound);
         }
+    }
+    // A join cut short by the limit leaves the fixpoint incomplete: never return it.
+    if poll.is_expired() {
+        return Err(GroundError::OutOfTime(OutOfTime));
     }
     Ok(Reachable {
         atoms: explorer.atoms,
@@ -222,6 +234,9 @@ impl Explorer<'_> {
             }
         };
         for candidate in candidates {
+            if self.poll.tick().is_err() {
+                break;
+            }
             let atom = self.atoms[candidate].clone();
             let mut newly_bound = Vec::new();
             if self.unify(lifted, &atom, &mut newly_bound) {
@@ -260,6 +275,9 @@ impl Explorer<'_> {
         let parameter = &self.schemas[schema].parameters[position];
         let (variable, domain) = (parameter.index, parameter.domain.clone());
         for object in domain {
+            if self.poll.tick().is_err() {
+                break;
+            }
             self.binding[variable as usize] = object;
             self.enumerate_free(schema, free, at + 1);
         }

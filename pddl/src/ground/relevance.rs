@@ -2,14 +2,16 @@
 //!
 //! A fact is relevant if the goal mentions it, or a relevant operator's precondition does, or
 //! the condition of a conditional effect that changes a relevant fact. An operator is relevant
-//! if it changes a relevant fact. Nothing else can influence whether or how cheaply the goal is
+//! if it changes a relevant fact; an axiom is relevant if it derives a relevant fact, and then
+//! its conditions are relevant too. Nothing else can influence whether or how cheaply the goal is
 //! reached, so dropping it keeps every plan and every optimal cost (Fast Downward's translator
 //! does the same).
 
-use crate::task::{FactId, Task};
+use crate::task::{FactId, Task, TaskError};
 
-/// Removes irrelevant facts (renumbering the rest) and irrelevant operators and effects.
-pub(crate) fn prune(task: &mut Task) {
+/// Removes irrelevant facts (renumbering the rest) and irrelevant operators, effects and
+/// axioms.
+pub(crate) fn prune(task: &mut Task) -> Result<(), TaskError> {
     let mut relevant = vec![false; task.facts.len()];
     for fact in task.goal.iter().chain(&task.negative_goal) {
         relevant[fact.index()] = true;
@@ -40,6 +42,16 @@ pub(crate) fn prune(task: &mut Task) {
                 operator_relevant[index] = true;
                 mark(&op.precondition, &mut relevant);
                 mark(&op.negative_precondition, &mut relevant);
+            }
+        }
+        for axiom in &task.axioms {
+            if relevant[axiom.head.index()] {
+                for fact in axiom.condition.iter().chain(&axiom.negative_condition) {
+                    if !relevant[fact.index()] {
+                        relevant[fact.index()] = true;
+                        changed = true;
+                    }
+                }
             }
         }
         if !changed {
@@ -78,9 +90,20 @@ pub(crate) fn prune(task: &mut Task) {
         }
         operators.push(op);
     }
+    let axioms = task
+        .axioms
+        .iter()
+        .filter(|axiom| relevant[axiom.head.index()])
+        .map(|axiom| crate::task::Axiom {
+            condition: map(&axiom.condition),
+            negative_condition: map(&axiom.negative_condition),
+            head: renumbered[axiom.head.index()].unwrap_or(axiom.head),
+        })
+        .collect();
     task.initial = map(&task.initial);
     task.goal = map(&task.goal);
     task.negative_goal = map(&task.negative_goal);
     task.facts = facts;
     task.operators = operators;
+    task.set_axioms(axioms)
 }

@@ -44,7 +44,10 @@ impl Heuristic for Ff<'_> {
             };
             let unary = self.relaxation.unary(unary);
             pending.extend(unary.precondition.iter().copied());
-            let operator = unary.operator;
+            // An axiom costs nothing and is no step of a plan; its conditions still count.
+            let Some(operator) = unary.operator else {
+                continue;
+            };
             if !self.in_plan[operator.index()] {
                 self.in_plan[operator.index()] = true;
                 plan.push(operator);

@@ -7,6 +7,7 @@
 //! landmark: add its cheapest cost to h and subtract that from every operator in it.
 //! An artificial goal operator (precondition: the goal) and an artificial initial fact (a
 //! precondition of every operator) make the goal and precondition-free operators uniform.
+//! Like Fast Downward's, it refuses conditional effects and axioms.
 
 use super::queue::MonotoneQueue;
 use super::{Heuristic, HeuristicError};
@@ -46,6 +47,9 @@ impl LmCut {
     pub fn new(task: &Task) -> Result<Self, HeuristicError> {
         if task.has_conditional_effects() {
             return Err(HeuristicError::ConditionalEffects);
+        }
+        if task.has_axioms() {
+            return Err(HeuristicError::Axioms);
         }
         let facts = task.facts.len();
         let init_fact = facts as u32;

@@ -11,7 +11,9 @@
 //!
 //! The relaxation ignores deletes and negative conditions. Conditional effects enter the
 //! relaxation as one unary operator per effect with the effect's condition added to the
-//! precondition; LM-cut refuses tasks with conditional effects (as Fast Downward's does).
+//! precondition; axioms (derived predicates) enter it as zero-cost unary operators from their
+//! positive conditions to their head, as in Fast Downward's relaxation heuristics. LM-cut
+//! refuses tasks with conditional effects or axioms (as Fast Downward's does).
 //! A heuristic returns `None` for a state from which the goal is unreachable even relaxed: such a
 //! dead end is safe to prune.
 
@@ -124,4 +126,7 @@ pub enum HeuristicError {
     /// LM-cut on a task with conditional effects.
     #[error("LM-cut does not support conditional effects (as in Fast Downward); use hmax (admissible) or ff")]
     ConditionalEffects,
+    /// LM-cut on a task with derived predicates.
+    #[error("LM-cut does not support derived predicates (axioms), as in Fast Downward; use hmax (admissible), hadd or ff")]
+    Axioms,
 }

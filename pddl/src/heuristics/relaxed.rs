@@ -19,10 +19,10 @@ pub struct Unary {
     pub precondition: Vec<usize>,
     /// The fact it reaches.
     pub effect: usize,
-    /// The operator's cost.
+    /// The operator's cost (0 for an axiom).
     pub cost: u64,
-    /// The operator it comes from.
-    pub operator: OperatorId,
+    /// The operator it comes from; `None` for an axiom, which no plan contains.
+    pub operator: Option<OperatorId>,
 }
 
 /// The relaxed task and the scratch space of one exploration.
@@ -52,7 +52,7 @@ impl Relaxation {
                     precondition: base.clone(),
                     effect: effect.index(),
                     cost: op.cost,
-                    operator,
+                    operator: Some(operator),
                 });
             }
             for conditional in &op.conditional {
@@ -65,10 +65,20 @@ impl Relaxation {
                         precondition: precondition.clone(),
                         effect: effect.index(),
                         cost: op.cost,
-                        operator,
+                        operator: Some(operator),
                     });
                 }
             }
+        }
+        // Axioms are free operators from their positive conditions to their head, as in Fast
+        // Downward's relaxation heuristics; negative conditions are ignored like every other.
+        for axiom in &task.axioms {
+            unary.push(Unary {
+                precondition: axiom.condition.iter().map(|f| f.index()).collect(),
+                effect: axiom.head.index(),
+                cost: 0,
+                operator: None,
+            });
         }
         let facts = task.facts.len();
         let mut precondition_of = vec![Vec::new(); facts];

@@ -78,6 +78,9 @@ pub fn search(
                                 h_cache[child.index()] = UNSEEN - 1;
                             }
                         }
+                        if watch.evaluated() {
+                            return ControlFlow::Break(());
+                        }
                     }
                     let child_h = h_cache[child.index()];
                     if child_h == UNSEEN - 1 {
@@ -98,6 +101,9 @@ pub fn search(
                     )));
                     ControlFlow::Continue(())
                 });
+        if watch.out_of_time() {
+            return space.failed(Outcome::OutOfTime);
+        }
     }
     space.failed(Outcome::Unsolvable)
 }

@@ -62,8 +62,14 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
                             closed[child.index()] = true;
                         }
                     }
+                    if watch.evaluated() {
+                        return ControlFlow::Break(());
+                    }
                     ControlFlow::Continue(())
                 });
+        if watch.out_of_time() {
+            return space.failed(Outcome::OutOfTime);
+        }
     }
     space.failed(Outcome::Unsolvable)
 }

@@ -20,6 +20,7 @@ pub mod registry;
 mod space;
 pub mod successors;
 
+use crate::deadline::{Clock, Deadline, Poll};
 use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, Task};
 use serde::Serialize;
@@ -104,8 +105,11 @@ pub struct Progress {
 
 /// Resource limits and progress reporting of a search.
 pub struct Limits<'a> {
-    /// Wall-clock limit, counted from `start`.
+    /// Time limit: wall-clock time counted from `start`, or the process's CPU time (see
+    /// `clock`).
     pub time: Option<Duration>,
+    /// Which clock `time` counts.
+    pub clock: Clock,
     /// When the clock started (usually when the process started).
     pub start: Instant,
     /// Resident memory limit in MiB.
@@ -120,6 +124,7 @@ impl Default for Limits<'_> {
     fn default() -> Self {
         Limits {
             time: None,
+            clock: Clock::Wall,
             start: Instant::now(),
             memory_mib: None,
             progress: None,
@@ -128,9 +133,20 @@ impl Default for Limits<'_> {
     }
 }
 
-/// Checks limits every few expansions, so that the checks cost nothing measurable.
+impl Limits<'_> {
+    /// The time limit as a deadline.
+    pub fn deadline(&self) -> Deadline {
+        Deadline::new(self.clock, self.start, self.time)
+    }
+}
+
+/// Checks limits often enough to stop within milliseconds of the time limit, rarely enough
+/// to cost nothing measurable: the clock every 16 expansions and every 16 heuristic
+/// evaluations (one expansion may evaluate thousands of successors), memory every 256
+/// expansions (reading `/proc` costs microseconds).
 pub(crate) struct Watch<'l, 'a> {
     limits: &'l mut Limits<'a>,
+    clock: Poll,
     counter: u32,
     last_progress: Instant,
     pub peak_kib: Option<u64>,
@@ -140,22 +156,31 @@ impl<'l, 'a> Watch<'l, 'a> {
     pub fn new(limits: &'l mut Limits<'a>) -> Self {
         Watch {
             last_progress: Instant::now(),
+            clock: Poll::new(limits.deadline(), 16),
             limits,
             counter: 0,
             peak_kib: None,
         }
     }
 
-    /// `Some(outcome)` when a limit is hit.
+    /// Call after each heuristic evaluation: whether the time limit has run out.
+    pub fn evaluated(&self) -> bool {
+        self.clock.tick().is_err()
+    }
+
+    /// Whether a poll has seen the time limit run out.
+    pub fn out_of_time(&self) -> bool {
+        self.clock.is_expired()
+    }
+
+    /// Call once per expansion: `Some(outcome)` when a limit is hit.
     pub fn check(&mut self, bound: u64, statistics: &Statistics) -> Option<Outcome> {
+        if self.clock.tick().is_err() {
+            return Some(Outcome::OutOfTime);
+        }
         self.counter += 1;
         if self.counter % 256 != 0 {
             return None;
-        }
-        if let Some(limit) = self.limits.time {
-            if self.limits.start.elapsed() >= limit {
-                return Some(Outcome::OutOfTime);
-            }
         }
         if let Some(limit) = self.limits.memory_mib {
             if let Some(resident) = resident_kib() {
