@@ -38,9 +38,11 @@
 
 pub mod ast;
 pub mod check;
+pub mod deadline;
 pub mod diagnostic;
 pub mod ground;
 pub mod heuristics;
+mod hierarchy;
 pub mod parse;
 pub mod plan;
 pub mod planner;

@@ -1,7 +1,11 @@
-//! `apf plan DOMAIN PROBLEM`: ground, search, print an IPC plan (stdout) and statistics (stderr).
+//! `apf plan [DOMAIN] PROBLEM`: ground, search, print an IPC plan (stdout) and statistics
+//! (stderr).
 
 use super::exit;
 use super::input::load_task;
+use super::output::{errln, out};
+use apf::atomic_write::write_atomic;
+use apf_pddl::deadline::{Clock, Deadline};
 use apf_pddl::heuristics::HeuristicKind;
 use apf_pddl::plan::write_plan;
 use apf_pddl::planner::{solve_with, Options, PlannerError};
@@ -12,10 +16,11 @@ use std::time::{Duration, Instant};
 /// What `apf plan` takes.
 #[derive(clap::Args)]
 pub struct Request {
-    /// The domain file.
-    pub domain: PathBuf,
-    /// The problem file.
-    pub problem: PathBuf,
+    /// The domain file and the problem file; given the problem alone, the domain beside it,
+    /// found as Fast Downward's driver finds it (`domain.pddl`, `PROBLEM-domain.pddl`,
+    /// `domain_PROBLEM`, ...).
+    #[arg(num_args = 1..=2, required = true, value_name = "[DOMAIN] PROBLEM")]
+    pub files: Vec<PathBuf>,
     /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
     #[arg(long, default_value = "astar")]
     pub search: SearchKind,
@@ -26,11 +31,16 @@ pub struct Request {
     /// Weight of weighted A*.
     #[arg(long, default_value_t = 5)]
     pub weight: u64,
-    /// Wall-clock limit in seconds, grounding included.
-    #[arg(long, value_name = "SECS")]
-    pub time_limit: Option<f64>,
-    /// Resident memory limit in MiB.
-    #[arg(long, value_name = "MB")]
+    /// Wall-clock limit, grounding included: seconds, or with Fast Downward's suffixes `30s`,
+    /// `30m`, `1h`.
+    #[arg(long, value_name = "SECS", value_parser = super::values::time_limit, allow_hyphen_values = true)]
+    pub time_limit: Option<Duration>,
+    /// Which clock the time limit counts: wall, or cpu (the process's CPU time, as Fast
+    /// Downward's driver counts it).
+    #[arg(long, default_value = "wall", value_name = "wall|cpu")]
+    pub clock: Clock,
+    /// Resident memory limit: MiB, or with Fast Downward's suffixes `500M`, `4G`.
+    #[arg(long, value_name = "MB", value_parser = super::values::memory_limit, allow_hyphen_values = true)]
     pub memory_limit: Option<u64>,
     /// Also write the plan to this file.
     #[arg(long, value_name = "PATH")]
@@ -47,7 +57,31 @@ pub fn run(request: &Request) -> u8 {
     if let Some(mib) = request.memory_limit {
         super::memory::set_limit(mib);
     }
-    let (domain, problem) = match load_task(&request.domain, &request.problem) {
+    let time_limit = request.time_limit;
+    // Parsing does not poll the limit: past it by a quarter second, this thread ends the run
+    // with Fast Downward's out-of-time code. It is stopped once planning has returned.
+    let watchdog = Deadline::new(request.clock, start, time_limit).watchdog(
+        Duration::from_millis(250),
+        || {
+            errln!("time limit reached");
+            std::process::exit(i32::from(Outcome::OutOfTime.exit_code()));
+        },
+    );
+    let (domain_path, problem_path) = match request.files.as_slice() {
+        [domain, problem] => (domain.clone(), problem.clone()),
+        [problem] => match find_domain(problem) {
+            Some(domain) => (domain, problem.clone()),
+            None => {
+                errln!(
+                    "error: no domain given, and no domain file beside {} (domain.pddl, ...)",
+                    problem.display()
+                );
+                return exit::USAGE;
+            }
+        },
+        _ => return exit::USAGE,
+    };
+    let (domain, problem) = match load_task(&domain_path, &problem_path) {
         Ok(task) => task,
         Err(code) => return code,
     };
@@ -55,26 +89,33 @@ pub fn run(request: &Request) -> u8 {
         search: request.search,
         heuristic: request.heuristic,
         weight: request.weight,
-        time_limit: request.time_limit.map(Duration::from_secs_f64),
+        time_limit,
+        clock: request.clock,
         memory_limit_mib: request.memory_limit,
     };
     let mut report = |progress: &Progress| {
-        eprintln!(
+        errln!(
             "[t={:.1}s] f = {}, {} expanded, {} evaluated",
-            progress.elapsed, progress.bound, progress.expanded, progress.evaluated
+            progress.elapsed,
+            progress.bound,
+            progress.expanded,
+            progress.evaluated
         );
     };
     let mut limits = Limits {
         time: options.time_limit,
+        clock: options.clock,
         start,
         memory_mib: options.memory_limit_mib,
         progress: Some(&mut report),
         progress_interval: Duration::from_secs(5),
     };
-    let solution = match solve_with(&domain, &problem, &options, &mut limits) {
+    let planned = solve_with(&domain, &problem, &options, &mut limits);
+    drop(watchdog);
+    let solution = match planned {
         Ok(solution) => solution,
         Err(error) => {
-            eprintln!("error: {error}");
+            errln!("error: {error}");
             return match error {
                 PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
                 | PlannerError::Heuristic(_) => exit::UNSUPPORTED,
@@ -83,7 +124,7 @@ pub fn run(request: &Request) -> u8 {
         }
     };
     let statistics = &solution.statistics;
-    eprintln!(
+    errln!(
         "grounding: {} facts, {} operators ({} schemas, {} reachable atoms) in {:.3} s",
         solution.ground.facts,
         solution.ground.operators,
@@ -91,8 +132,8 @@ pub fn run(request: &Request) -> u8 {
         solution.ground.reachable_atoms,
         solution.grounding_time
     );
-    eprintln!("search: {} with {}", request.search, solution.heuristic);
-    eprintln!(
+    errln!("search: {} with {}", request.search, solution.heuristic);
+    errln!(
         "expanded {}, generated {}, evaluated {}, reopened {}, dead ends {}, states {}",
         statistics.expanded,
         statistics.generated,
@@ -101,7 +142,7 @@ pub fn run(request: &Request) -> u8 {
         statistics.dead_ends,
         statistics.registered
     );
-    eprintln!(
+    errln!(
         "search time {:.3} s, total time {:.3} s, peak memory {} KiB",
         statistics.search_time,
         start.elapsed().as_secs_f64(),
@@ -113,28 +154,28 @@ pub fn run(request: &Request) -> u8 {
     match outcome {
         Outcome::Solved => {
             let text = write_plan(&solution.plan, solution.cost);
-            print!("{text}");
-            eprintln!(
+            out!("{text}");
+            errln!(
                 "solution found: {} steps, cost {}",
                 solution.plan.steps.len(),
                 solution.cost
             );
             if let Some(path) = &request.plan_file {
-                if let Err(error) = std::fs::write(path, &text) {
-                    eprintln!("error: {}: cannot write the plan: {error}", path.display());
-                    return exit::INPUT_ERROR;
+                if let Err(error) = write_atomic(path, text.as_bytes()) {
+                    errln!("error: {}: cannot write the plan: {error}", path.display());
+                    return exit::OUTPUT_ERROR;
                 }
             }
         }
-        Outcome::Unsolvable => eprintln!("no plan exists: the reachable state space was exhausted"),
-        Outcome::Incomplete => eprintln!("search ended without a plan (incomplete search)"),
-        Outcome::OutOfTime => eprintln!("time limit reached"),
-        Outcome::OutOfMemory => eprintln!("memory limit reached"),
+        Outcome::Unsolvable => errln!("no plan exists: the reachable state space was exhausted"),
+        Outcome::Incomplete => errln!("search ended without a plan (incomplete search)"),
+        Outcome::OutOfTime => errln!("time limit reached"),
+        Outcome::OutOfMemory => errln!("memory limit reached"),
     }
     if let Some(path) = &request.stats_json {
         if let Err(message) = write_stats(path, request, &solution, start) {
-            eprintln!("error: {message}");
-            return exit::INPUT_ERROR;
+            errln!("error: {message}");
+            return exit::OUTPUT_ERROR;
         }
     }
     outcome.exit_code()
@@ -162,6 +203,29 @@ fn write_stats(
         "total_time": start.elapsed().as_secs_f64(),
     });
     let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
-    std::fs::write(path, text + "\n")
+    write_atomic(path, (text + "\n").as_bytes())
         .map_err(|error| format!("{}: cannot write: {error}", path.display()))
+}
+
+/// The domain file Fast Downward's driver pairs with `problem`, in its order of preference.
+fn find_domain(problem: &Path) -> Option<PathBuf> {
+    let folder = problem.parent().unwrap_or(Path::new("."));
+    let name = problem.file_name()?.to_str()?;
+    let (stem, extension) = name.rsplit_once('.').unwrap_or((name, ""));
+    let extension = if extension.is_empty() {
+        String::new()
+    } else {
+        format!(".{extension}")
+    };
+    let prefix: String = name.chars().take(3).collect();
+    [
+        "domain.pddl".to_string(),
+        format!("{stem}-domain{extension}"),
+        format!("{prefix}-domain.pddl"),
+        format!("domain_{name}"),
+        format!("domain-{name}"),
+    ]
+    .into_iter()
+    .map(|candidate| folder.join(candidate))
+    .find(|candidate| candidate.is_file() && candidate != problem)
 }
