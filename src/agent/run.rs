@@ -50,7 +50,7 @@ impl AgentConfig {
         AgentConfig {
             filter: FilterConfig {
                 seed,
-                ..FilterConfig::default()
+                ..AgentConfig::default().filter
             },
             ..AgentConfig::default()
         }
@@ -60,7 +60,19 @@ impl AgentConfig {
 impl Default for AgentConfig {
     fn default() -> AgentConfig {
         AgentConfig {
-            filter: FilterConfig::default(),
+            // The agent's loop was tuned with the joint filter's earlier model — a fixed
+            // temperature and pixels without a reading ignored — and keeps it until the agent
+            // moves to the factored belief (its evaluation, `evaluate_agent`, is the judge).
+            filter: FilterConfig {
+                temperature: Some(10.0),
+                likelihood: crate::filter::LikelihoodModel::Robust {
+                    missing: 0.0,
+                    outlier: 0.1,
+                    range: 4.5,
+                    model_sigma: 0.003,
+                },
+                ..FilterConfig::default()
+            },
             max_actions: 30,
             placement_spread: 0.004,
         }

@@ -35,9 +35,9 @@ pub struct ObjectEstimate {
     pub pose: Pose2,
     /// The mean world position of its base (metres).
     pub world: [f64; 3],
-    /// The covariance of its world position (x, y) under the posterior within the MAP graph:
-    /// `[var x, cov xy, var y]`, m², with a floor of (1.5 mm)² per axis for what the particles
-    /// cannot resolve.
+    /// The covariance of its world position (x, y) over the more likely half of the MAP
+    /// graph's particles: `[var x, cov xy, var y]`, m², with a floor of (1.5 mm)² per axis for
+    /// what the particles cannot resolve.
     pub covariance: [f64; 3],
     /// √(var x + var y), metres.
     pub spread: f64,
@@ -168,20 +168,40 @@ pub fn estimate(
         .collect();
     posterior.sort_by(|a, b| b.1.probability.total_cmp(&a.1.probability));
     let map = &graphs[posterior[0].0];
-    // The posterior within the graph is the tempered likelihood, as for the graphs: its mean
-    // is the estimate and its covariance the interval.
+    // The mean is the estimate, under the tempered likelihood. The covariance is the cloud's
+    // own, over its more likely half: one image's many pixels make a measurement's weights
+    // nearly degenerate (a weighted spread would be the floor from the start and end the
+    // iterations at once), and the less likely half holds the particles just drawn afresh.
     let weights = normalized(
         &map.particles
             .iter()
             .map(|p| p.log_likelihood / temperature.max(1e-9))
             .collect::<Vec<_>>(),
     );
+    let mut ranked: Vec<f64> = map.particles.iter().map(|p| p.log_likelihood).collect();
+    ranked.sort_by(|a, b| b.total_cmp(a));
+    let cut = ranked
+        .get(ranked.len().saturating_sub(1) / 2)
+        .copied()
+        .unwrap_or(f64::NEG_INFINITY);
+    let bulk = map
+        .particles
+        .iter()
+        .filter(|p| p.log_likelihood >= cut)
+        .count()
+        .max(1) as f64;
     let n = model.objects.len();
     let mut mean = vec![Pose2::default(); n];
     let mut world_mean = vec![[0.0f64; 3]; n];
+    let mut cloud = vec![[0.0f64; 2]; n];
     let mut square = vec![[0.0f64; 3]; n];
     let mut world = Vec::new();
     for (particle, w) in map.particles.iter().zip(&weights) {
+        let share = if particle.log_likelihood >= cut {
+            1.0 / bulk
+        } else {
+            0.0
+        };
         model.world_poses(&map.structure, &particle.poses, &mut world);
         for i in 0..n {
             mean[i].x += w * particle.poses[i].x;
@@ -192,15 +212,17 @@ pub fn estimate(
                 world_mean[i][0] += w * t.x;
                 world_mean[i][1] += w * t.y;
                 world_mean[i][2] += w * t.z;
-                square[i][0] += w * t.x * t.x;
-                square[i][1] += w * t.x * t.y;
-                square[i][2] += w * t.y * t.y;
+                cloud[i][0] += share * t.x;
+                cloud[i][1] += share * t.y;
+                square[i][0] += share * t.x * t.x;
+                square[i][1] += share * t.x * t.y;
+                square[i][2] += share * t.y * t.y;
             }
         }
     }
     let objects: Vec<ObjectEstimate> = (0..n)
         .map(|i| {
-            let [mx, my, _] = world_mean[i];
+            let [mx, my] = cloud[i];
             let covariance = [
                 (square[i][0] - mx * mx).max(0.0) + VARIANCE_FLOOR,
                 square[i][1] - mx * my,

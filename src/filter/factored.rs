@@ -312,10 +312,10 @@ impl FactoredBelief {
         for (i, slot) in self.assignment.iter().enumerate() {
             let Slot::Group(from) = *slot else {
                 if *slot == Slot::Absent {
-                    for to in 0..groups {
+                    for (to, room) in deficit.iter().enumerate() {
                         let mut next = self.assignment.clone();
                         next[i] = Slot::Group(to);
-                        scored.push((deficit[to] - volumes[i], next));
+                        scored.push((room - volumes[i], next));
                     }
                 }
                 continue;
@@ -414,7 +414,7 @@ impl FactoredBelief {
         let mut probability = assignment_mass;
         let mut converged = true;
         // Per group: its MAP class's probability and its runner-up (probability, structure).
-        let mut alternatives: Vec<(f64, f64, Vec<(usize, Parent)>)> = Vec::new();
+        let mut alternatives: Vec<Alternative> = Vec::new();
         for (g, members) in by_group.iter().enumerate() {
             let Some(evaluated) = self.cache.get(&self.key(g, members)) else {
                 continue;
@@ -569,6 +569,10 @@ impl FactoredBelief {
         Some((Structure { parents }, within))
     }
 }
+
+/// A group's runner-up graph: the group's MAP probability, the runner-up's, and the parents
+/// it gives the group's members (global indices).
+type Alternative = (f64, f64, Vec<(usize, Parent)>);
 
 /// Each group's members (global indices, sorted by geometry then index).
 fn members(assignment: &[Slot], groups: usize, model: &Model) -> Vec<Vec<usize>> {

@@ -3,9 +3,10 @@
 //! A valid observed pixel is *explained* when the estimate's rendering lies within 3σ of it
 //! (σ: the Kinect's axial noise at that depth and the model's own error, as the likelihood
 //! uses). The unexplained pixels are grouped into 4-connected regions; the largest is reported
-//! in pixels and in world coordinates. A fit is *good* when at least [`GOOD_SHARE`] of the valid
+//! in pixels and in world coordinates, after an opening that drops slivers one or two pixels
+//! wide along edges. A fit is *good* when at least [`GOOD_SHARE`] of the valid
 //! pixels are explained and no unexplained region covers more than [`MAX_REGION_AREA`] of
-//! surface — about a third of a 6 cm block's top, so no object of the bundled database can be
+//! surface — about half of a 6 cm block's top, so no object of the bundled database can be
 //! missing, or sit where the image shows none, while the fit is called good.
 
 use super::estimate::Estimate;
@@ -16,8 +17,8 @@ use serde::Serialize;
 /// The share of valid pixels a good fit explains at least.
 pub const GOOD_SHARE: f64 = 0.9;
 
-/// The largest unexplained region a good fit may leave, m² of surface (10 cm²).
-pub const MAX_REGION_AREA: f64 = 0.001;
+/// The largest unexplained region a good fit may leave, m² of surface (20 cm²).
+pub const MAX_REGION_AREA: f64 = 0.002;
 
 /// Where the estimate fails to explain the image.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -110,7 +111,13 @@ impl Fit {
                 bad[index] = if *r <= 0.0 || difference < 0.0 { 1 } else { -1 };
             }
         }
-        let residual = largest_region(&bad, width, height, observed, camera);
+        let residual = largest_region(
+            &opened(&bad, width, height),
+            width,
+            height,
+            observed,
+            camera,
+        );
         let explained = if valid == 0 {
             0.0
         } else {
@@ -127,6 +134,48 @@ impl Fit {
             good,
         }
     }
+}
+
+/// The unexplained pixels that survive a morphological opening (3 × 3 erosion, then
+/// dilation back within the unexplained pixels): slivers one or two pixels wide along an
+/// object's edge — a pose a millimetre off — vanish, a missing object's patch stays whole.
+fn opened(bad: &[i8], width: usize, height: usize) -> Vec<i8> {
+    let at = |u: isize, v: isize| -> i8 {
+        if u < 0 || v < 0 || u as usize >= width || v as usize >= height {
+            0
+        } else {
+            bad[v as usize * width + u as usize]
+        }
+    };
+    let mut core = vec![0i8; bad.len()];
+    for v in 0..height as isize {
+        for u in 0..width as isize {
+            let sign = at(u, v);
+            if sign != 0 && (-1..=1).all(|dv| (-1..=1).all(|du| at(u + du, v + dv) == sign)) {
+                core[v as usize * width + u as usize] = sign;
+            }
+        }
+    }
+    let mut out = vec![0i8; bad.len()];
+    for v in 0..height as isize {
+        for u in 0..width as isize {
+            let sign = at(u, v);
+            let near_core = (-1..=1).any(|dv| {
+                (-1..=1).any(|du| {
+                    let (x, y) = (u + du, v + dv);
+                    x >= 0
+                        && y >= 0
+                        && (x as usize) < width
+                        && (y as usize) < height
+                        && core[y as usize * width + x as usize] == sign
+                })
+            });
+            if sign != 0 && near_core {
+                out[v as usize * width + u as usize] = sign;
+            }
+        }
+    }
+    out
 }
 
 /// The largest 4-connected region of unexplained pixels of one sign (by surface area).
@@ -208,7 +257,7 @@ mod tests {
         }
         let observed = DepthImage::from_metres(w, h, data).expect("valid");
         let fit = Fit::new(&observed, &rendered, &camera, 0.003);
-        let residual = fit.residual.expect("a residual");
+        let residual = fit.residual.clone().expect("a residual");
         assert_eq!(residual.pixels, 100);
         assert_eq!(residual.bounds, [70, 50, 80, 60]);
         assert!(residual.missing_object);

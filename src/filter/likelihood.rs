@@ -282,7 +282,8 @@ impl Likelihood {
             } => {
                 let z = observed[v * width + u];
                 if z <= 0.0 {
-                    return if rendered > 0.0 {
+                    // `missing` 0 ignores pixels without a reading (the model before it).
+                    return if rendered > 0.0 && missing > 0.0 {
                         (missing as f32).ln()
                     } else {
                         0.0
