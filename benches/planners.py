@@ -5,6 +5,7 @@
     cargo build --release
     python3 benches/planners.py [--time-limit 60] [--per-domain N] [--domains a,b] [--planners ...] > results.jsonl
     python3 benches/planners.py --summarize results.jsonl
+    python3 benches/planners.py --sizes [--domains a,b]    # FD translator's sizes beside apf's
 
 One run at a time. Configurations (FD's and pyperplan's names):
   apf-astar-lmcut   apf plan --search astar --heuristic lmcut (hmax where LM-cut refuses)
@@ -14,7 +15,8 @@ One run at a time. Configurations (FD's and pyperplan's names):
   fd-lazy-ff        fast-downward.py --evaluator "h=ff()" --search "lazy_greedy([h], preferred=[h])"
   pp-gbf-hff        PYTHONHASHSEED=0 pyperplan -s gbf -H hff
 Each record: solved, plan cost, expansions, CPU seconds (user + system of the child, translator
-included for FD), wall seconds.
+included for FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
+CPU time for every planner: FD's driver sets `RLIMIT_CPU`, apf is given `--clock cpu`.
 """
 
 import argparse
@@ -44,7 +46,8 @@ def fd_driver():
 def command(config, domain, problem, limit, work):
     if config.startswith("apf-"):
         search, heuristic = {"apf-astar-lmcut": ("astar", None), "apf-lazy-ff": ("lazy-gbfs", "ff")}[config]
-        args = [APF, "plan", domain, problem, "--search", search, "--time-limit", str(limit)]
+        args = [APF, "plan", domain, problem, "--search", search, "--time-limit", str(limit),
+                "--clock", "cpu", "--plan-file", os.path.join(work, "plan")]
         if heuristic:
             args += ["--heuristic", heuristic]
         return args, {}
@@ -95,9 +98,49 @@ def run(config, domain, problem, limit):
                 text += "\nPlan length: %d\n" % sum(1 for line in f if line.startswith("("))
             os.unlink(problem + ".soln")
         solved = code == 0 and cost(config, text) is not None
-        return {"solved": solved, "cost": cost(config, text) if solved else None,
-                "expanded": expansions(config, text) if solved else None,
-                "cpu": round(cpu, 3), "wall": round(wall, 3), "exit": code}
+        record = {"solved": solved, "cost": cost(config, text) if solved else None,
+                  "expanded": expansions(config, text) if solved else None,
+                  "cpu": round(cpu, 3), "wall": round(wall, 3), "exit": code}
+        if config.startswith("apf-") and solved:
+            check = subprocess.run([APF, "validate", domain, problem, os.path.join(work, "plan")],
+                                   capture_output=True, text=True)
+            record["valid"] = check.returncode == 0
+        return record
+
+
+def sizes(benchmarks, wanted):
+    """The first problem of each domain: FD's translator's sizes beside apf's grounded task."""
+    print("| domain | problem | FD variables | FD facts | apf facts | FD operators | apf operators "
+          "| FD axioms | apf axioms | apf operators ≤ FD |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
+    fewer = total = 0
+    for folder in sorted(os.listdir(benchmarks)):
+        path = os.path.join(benchmarks, folder)
+        if not os.path.isdir(path) or (wanted and folder not in wanted):
+            continue
+        problems = sorted((f for f in os.listdir(path) if f.endswith(".pddl") and "domain" not in f),
+                          key=lambda name: (len(name), name))
+        domain, problem = os.path.join(path, "domain.pddl"), os.path.join(path, problems[0])
+        with tempfile.TemporaryDirectory() as work:
+            out = subprocess.run([sys.executable, fd_driver(), "--translate", domain, problem],
+                                 cwd=work, capture_output=True, text=True).stdout
+        fd = {}
+        for key in ["variables", "facts", "operators", "axioms"]:
+            found = re.search(rf"Translator {key}: (\d+)", out)
+            fd[key] = int(found.group(1)) if found else None
+        # The grounded sizes are reported however the search ends; a short limit bounds it.
+        with tempfile.TemporaryDirectory() as work:
+            stats = os.path.join(work, "stats.json")
+            subprocess.run([APF, "plan", domain, problem, "--search", "bfs", "--time-limit", "10",
+                            "--stats-json", stats], capture_output=True, text=True)
+            grounding = json.load(open(stats))["grounding"] if os.path.exists(stats) else {}
+        mine = [grounding.get("facts"), grounding.get("operators"), grounding.get("axioms")]
+        ok = None not in (mine[1], fd["operators"]) and mine[1] <= fd["operators"]
+        fewer += ok
+        total += 1
+        print(f"| {folder} | {problems[0]} | {fd['variables']} | {fd['facts']} | {mine[0]} | "
+              f"{fd['operators']} | {mine[1]} | {fd['axioms']} | {mine[2]} | {'yes' if ok else 'no'} |")
+    print(f"\napf has as few operators as FD's translator, or fewer, on {fewer} of {total} domains")
 
 
 def summarize(path):
@@ -134,7 +177,11 @@ def main():
     parser.add_argument("--domains", default="")
     parser.add_argument("--planners", default="apf-astar-lmcut,fd-astar-lmcut,apf-lazy-ff,fd-lazy-ff,pp-astar-lmcut,pp-gbf-hff")
     parser.add_argument("--summarize")
+    parser.add_argument("--sizes", action="store_true")
     args = parser.parse_args()
+    if args.sizes:
+        sizes(args.benchmarks, set(filter(None, args.domains.split(","))))
+        return
     if args.summarize:
         summarize(args.summarize)
         return

@@ -161,6 +161,7 @@ pub(crate) fn build(
         reachable_atoms: reachable.atoms.len(),
         facts: task.facts.len(),
         operators: task.operators.len(),
+        axioms: task.axioms.len(),
     };
 
     Ok(Grounded {

@@ -73,6 +73,8 @@ pub struct GroundStats {
     pub facts: usize,
     /// Ground operators.
     pub operators: usize,
+    /// Ground axioms (rules of derived predicates).
+    pub axioms: usize,
 }
 
 /// A grounded task and its sizes.
@@ -144,6 +146,7 @@ pub fn ground_with(
     }
     grounded.stats.facts = grounded.task.facts.len();
     grounded.stats.operators = grounded.task.operators.len();
+    grounded.stats.axioms = grounded.task.axioms.len();
     Ok(grounded)
 }
 
