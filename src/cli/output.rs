@@ -4,8 +4,10 @@
 //! pipe never gets here: SIGPIPE keeps its default and ends the process quietly (`main.rs`).
 
 use super::exit;
+use apf_pddl::diagnostic::shorten;
 use std::fmt;
 use std::io::{self, Write};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Writes to stdout; a failed write ends the process (exit 74).
 pub fn stdout(args: fmt::Arguments<'_>) {
@@ -14,9 +16,36 @@ pub fn stdout(args: fmt::Arguments<'_>) {
     }
 }
 
-/// Writes to stderr; a failed write ends the process (exit 74).
+/// The longest line written to stderr; longer ones are cut with `…`. Messages of other
+/// libraries (TOML, YAML, image decoders) quote the offending line, which may be megabytes long.
+const MAX_STDERR_LINE: usize = 1_000;
+/// What stderr takes from one run; after it, one line says the rest was left out. Diagnostics are
+/// capped per file already; this bounds everything else, whatever the input.
+const MAX_STDERR_BYTES: usize = 512 * 1024;
+
+static STDERR_WRITTEN: AtomicUsize = AtomicUsize::new(0);
+
+/// Writes to stderr, each line cut to [`MAX_STDERR_LINE`] characters and the run's total to
+/// about [`MAX_STDERR_BYTES`]; a failed write ends the process (exit 74).
 pub fn stderr(args: fmt::Arguments<'_>) {
-    if let Err(error) = io::stderr().lock().write_fmt(args) {
+    let text = fmt::format(args);
+    let mut bounded = String::with_capacity(text.len().min(MAX_STDERR_BYTES));
+    for line in text.split_inclusive('\n') {
+        let body = line.strip_suffix('\n').unwrap_or(line);
+        bounded.push_str(&shorten(body, MAX_STDERR_LINE));
+        if line.ends_with('\n') {
+            bounded.push('\n');
+        }
+    }
+    let before = STDERR_WRITTEN.fetch_add(bounded.len(), Ordering::Relaxed);
+    let message = if before >= MAX_STDERR_BYTES {
+        return;
+    } else if before + bounded.len() > MAX_STDERR_BYTES {
+        "… (further messages left out: more than 512 KiB on stderr)\n".to_string()
+    } else {
+        bounded
+    };
+    if let Err(error) = io::stderr().lock().write_all(message.as_bytes()) {
         fail("stderr", &error);
     }
 }

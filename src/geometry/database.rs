@@ -187,6 +187,7 @@ impl GeometryDb {
                             name: name.clone(),
                             source,
                         })?;
+                    let mesh = within_budget(mesh).map_err(fail)?;
                     let geometry = Geometry::mesh(&name, mesh)
                         .ok_or_else(|| fail("the mesh is flat: it encloses no volume".into()))?;
                     Geometry {
@@ -253,6 +254,34 @@ impl MeshSource {
     }
 }
 
+/// Meshes finer than this are simplified on loading: the particle filter renders every
+/// hypothesis, each triangle of each object, hundreds of times per estimate, and a million-triangle
+/// scan made one estimate take minutes, where the depth camera sees no detail below millimetres.
+pub const SIMPLIFY_ABOVE_TRIANGLES: usize = 5_000;
+/// The cell of that simplification: vertices 2 mm apart merge (each moves at most 3.5 mm, less
+/// than a pixel of the Kinect at a metre).
+pub const SIMPLIFY_CELL: f64 = 0.002;
+/// The most triangles a mesh may keep after simplification; beyond, the entry is refused.
+pub const MAX_MESH_TRIANGLES: usize = 50_000;
+
+/// The mesh, simplified when it is finer than the renderer can use; refused when even then too
+/// large to render hundreds of times.
+fn within_budget(mesh: TriangleMesh) -> Result<TriangleMesh, String> {
+    if mesh.triangles.len() <= SIMPLIFY_ABOVE_TRIANGLES {
+        return Ok(mesh);
+    }
+    let original = mesh.triangles.len();
+    let simplified = mesh.simplified(SIMPLIFY_CELL);
+    if simplified.triangles.len() > MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "the mesh has {original} triangles, still {} after merging vertices 2 mm apart; at most \
+             {MAX_MESH_TRIANGLES} can be rendered for every hypothesis (simplify the mesh)",
+            simplified.triangles.len()
+        ));
+    }
+    Ok(simplified)
+}
+
 fn positive_size(size: [f64; 3]) -> Result<Vector3<f64>, String> {
     if size.iter().all(|s| s.is_finite() && *s > 0.0) {
         Ok(Vector3::from(size))
@@ -292,6 +321,52 @@ mod tests {
         assert!(top.area.half.x > 0.02 && top.area.half.x <= 0.033 + 1e-9);
         let colgate = database.get("colgate-box").expect("colgate");
         assert_eq!(colgate.size, Vector3::new(0.19, 0.045, 0.04));
+    }
+
+    #[test]
+    fn fine_meshes_are_simplified_and_huge_ones_refused() {
+        // A sphere of 20,000 triangles: merged to about 6,000, still closed.
+        let n = 100;
+        let mut fine = TriangleMesh::default();
+        for i in 0..=n {
+            let theta = std::f64::consts::PI * i as f64 / n as f64;
+            for j in 0..n {
+                let phi = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+                fine.vertices.push(nalgebra::Point3::new(
+                    0.03 * theta.sin() * phi.cos(),
+                    0.03 * theta.sin() * phi.sin(),
+                    0.03 * theta.cos(),
+                ));
+            }
+        }
+        for i in 0..n as u32 {
+            for j in 0..n as u32 {
+                let n = n as u32;
+                let (a, b) = (i * n + j, i * n + (j + 1) % n);
+                let (c, d) = ((i + 1) * n + j, (i + 1) * n + (j + 1) % n);
+                fine.triangles.extend([[a, b, d], [a, d, c]]);
+            }
+        }
+        let simplified = within_budget(fine).expect("simplified");
+        assert!(
+            simplified.triangles.len() < 10_000,
+            "{}",
+            simplified.triangles.len()
+        );
+        assert!(Geometry::mesh("sphere", simplified).is_some());
+        // 60,000 triangles scattered over a metre: nothing merges, so it is refused.
+        let mut scattered = TriangleMesh::default();
+        for k in 0..180_000u32 {
+            let x = f64::from(k % 60) * 0.017;
+            let y = f64::from((k / 60) % 60) * 0.017;
+            let z = f64::from(k / 3_600) * 0.017;
+            scattered.vertices.push(nalgebra::Point3::new(x, y, z));
+        }
+        scattered.triangles = (0..60_000u32)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect();
+        let error = within_budget(scattered).expect_err("too large");
+        assert!(error.contains("60000 triangles"), "{error}");
     }
 
     #[test]

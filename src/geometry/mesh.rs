@@ -132,6 +132,61 @@ impl TriangleMesh {
         Ok(mesh)
     }
 
+    /// The mesh simplified by vertex clustering: vertices in the same `cell`-sized cube merge
+    /// into their mean, and triangles that collapse or repeat are dropped. No vertex moves by
+    /// more than the cube's diagonal; one pass, linear in the mesh.
+    ///
+    /// ```
+    /// use apf::geometry::TriangleMesh;
+    /// use nalgebra::{Point3, Vector3};
+    /// let mut fine = TriangleMesh::cuboid(Point3::origin(), Vector3::new(0.1, 0.1, 0.1));
+    /// // A second copy 0.1 mm away: it merges with the first.
+    /// let mut copy = fine.clone();
+    /// copy.translate(Vector3::new(1e-4, 0.0, 0.0));
+    /// fine.append(&copy);
+    /// assert_eq!(fine.simplified(0.002).triangles.len(), 12);
+    /// ```
+    pub fn simplified(&self, cell: f64) -> TriangleMesh {
+        let mut cluster_of: std::collections::HashMap<[i64; 3], u32> = Default::default();
+        let mut sums: Vec<(Vector3<f64>, f64)> = Vec::new();
+        let remap: Vec<u32> = self
+            .vertices
+            .iter()
+            .map(|v| {
+                let key = [v.x, v.y, v.z].map(|c| (c / cell).floor() as i64);
+                let id = *cluster_of.entry(key).or_insert_with(|| {
+                    sums.push((Vector3::zeros(), 0.0));
+                    (sums.len() - 1) as u32
+                });
+                sums[id as usize].0 += v.coords;
+                sums[id as usize].1 += 1.0;
+                id
+            })
+            .collect();
+        let vertices = sums
+            .into_iter()
+            .map(|(sum, count)| Point3::from(sum / count))
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        let triangles = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| remap[i as usize]))
+            .filter(|&[a, b, c]| a != b && b != c && a != c)
+            .filter(|t| {
+                // The same face twice (in either winding's rotation) is drawn once.
+                let mut key = *t;
+                let first = (0..3).min_by_key(|&i| key[i]).unwrap_or(0);
+                key.rotate_left(first);
+                seen.insert(key)
+            })
+            .collect();
+        TriangleMesh {
+            vertices,
+            triangles,
+        }
+    }
+
     /// Appends another mesh.
     pub fn append(&mut self, other: &TriangleMesh) {
         let offset = self.vertices.len() as u32;

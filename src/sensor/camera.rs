@@ -189,6 +189,16 @@ impl Camera {
 
     /// The intrinsics of a ROS `camera_info` YAML.
     pub fn intrinsics_from_ros_yaml(text: &str, shown: &str) -> Result<Intrinsics, CameraError> {
+        let depth = yaml_flow_depth(text);
+        if depth > MAX_YAML_DEPTH {
+            return Err(CameraError::Syntax {
+                path: shown.to_string(),
+                message: format!(
+                    "`[` and `{{` nested {depth} deep: a camera_info has no collection deeper than \
+                     {MAX_YAML_DEPTH}"
+                ),
+            });
+        }
         let info: RosCameraInfo =
             serde_norway::from_str(text).map_err(|error| CameraError::Syntax {
                 path: shown.to_string(),
@@ -324,6 +334,48 @@ impl Intrinsics {
     }
 }
 
+/// How deep `[...]` and `{...}` may nest in a camera YAML: a `camera_info` needs two levels.
+/// serde_norway's time grows with the square of the nesting (50,000 levels took 11 s), so a
+/// deeper file is refused before it is parsed.
+const MAX_YAML_DEPTH: usize = 64;
+
+/// The deepest nesting of YAML flow collections (`[`, `{`) in `text`, outside quoted scalars and
+/// comments; one linear scan.
+fn yaml_flow_depth(text: &str) -> usize {
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    let mut quote: Option<char> = None;
+    let mut previous = ' ';
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        match quote {
+            Some(q) if c == q => quote = None,
+            Some('"') if c == '\\' => {
+                chars.next();
+            }
+            Some(_) => {}
+            None => match c {
+                '"' | '\'' => quote = Some(c),
+                '#' if previous.is_whitespace() => {
+                    // A comment runs to the end of the line.
+                    for c in chars.by_ref() {
+                        if c == '\n' {
+                            break;
+                        }
+                    }
+                }
+                '[' | '{' => {
+                    depth += 1;
+                    deepest = deepest.max(depth);
+                }
+                ']' | '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            },
+        }
+        previous = c;
+    }
+    deepest
+}
+
 fn look_at_rotation(
     position: &Point3<f64>,
     target: &Point3<f64>,
@@ -407,6 +459,18 @@ mod tests {
                 .to_string();
             assert!(error.contains(expected), "{text}: {error}");
         }
+    }
+
+    #[test]
+    fn deeply_nested_yaml_is_refused_at_once() {
+        // Regression: 50,000 nested flow mappings kept serde_norway busy for 11 s.
+        let text = "{a: ".repeat(50_000) + "1" + &"}".repeat(50_000);
+        let start = std::time::Instant::now();
+        let error = Camera::intrinsics_from_ros_yaml(&text, "deep.yaml").unwrap_err();
+        assert!(error.to_string().contains("nested 50000 deep"), "{error}");
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        // Brackets inside quotes and comments do not count.
+        assert_eq!(yaml_flow_depth("a: '[[[['\nb: \"{{\" # [[[[\nc: [[1]]"), 2);
     }
 
     #[test]
