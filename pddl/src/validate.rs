@@ -146,13 +146,21 @@ impl fmt::Display for Reason {
             Some(inner) => (inner.strip_suffix(')').unwrap_or(inner), "true"),
             None => (self.literal.as_str(), "false"),
         };
-        write!(f, "`{what}` is {value}")?;
+        write!(f, "`{}` is {value}", cut(what))?;
         if !self.bindings.is_empty() {
-            write!(f, " (for {})", self.bindings.join(", "))?;
+            write!(f, " (for {})", cut(&self.bindings.join(", ")))?;
         }
         Ok(())
     }
 }
+
+/// A quoted piece of the plan or task cut for a message: a step may name an object of a megabyte.
+fn cut(text: &str) -> std::borrow::Cow<'_, str> {
+    crate::diagnostic::shorten(text, crate::diagnostic::MAX_MESSAGE_CHARS)
+}
+
+/// The most unmet goals a verdict lists; the rest are counted.
+const MAX_REASONS_SHOWN: usize = 10;
 
 impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -167,16 +175,23 @@ impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Fault::UnknownAction { step, text } => {
-                write!(f, "step {step} `{text}`: the domain has no such action")
+                write!(f, "step {step} `{}`: the domain has no such action", cut(text))
             }
             Fault::WrongArity {
                 step,
                 text,
                 expected,
-            } => write!(f, "step {step} `{text}`: the action takes {expected} arguments"),
-            Fault::UnknownObject { step, text, object } => {
-                write!(f, "step {step} `{text}`: `{object}` is not an object of the problem")
-            }
+            } => write!(
+                f,
+                "step {step} `{}`: the action takes {expected} arguments",
+                cut(text)
+            ),
+            Fault::UnknownObject { step, text, object } => write!(
+                f,
+                "step {step} `{}`: `{}` is not an object of the problem",
+                cut(text),
+                cut(object)
+            ),
             Fault::WrongType {
                 step,
                 text,
@@ -185,19 +200,34 @@ impl fmt::Display for Fault {
                 object,
             } => write!(
                 f,
-                "step {step} `{text}`: `{object}` is not a `{expected}`, as parameter `{parameter}` needs"
+                "step {step} `{}`: `{}` is not a `{}`, as parameter `{}` needs",
+                cut(text),
+                cut(object),
+                cut(expected),
+                cut(parameter)
             ),
             Fault::PreconditionFalse { step, text, reason } => {
-                write!(f, "step {step} `{text}`: precondition {reason}")
+                write!(f, "step {step} `{}`: precondition {reason}", cut(text))
             }
-            Fault::UndefinedValue { step, text, term } => {
-                write!(f, "step {step} `{text}`: `{term}` has no value in `:init`")
-            }
+            Fault::UndefinedValue { step, text, term } => write!(
+                f,
+                "step {step} `{}`: `{}` has no value in `:init`",
+                cut(text),
+                cut(term)
+            ),
             Fault::GoalNotReached { steps, unmet } => {
                 let plural = if *steps == 1 { "" } else { "s" };
                 write!(f, "after {steps} step{plural} the goal is not reached: ")?;
-                let reasons: Vec<String> = unmet.iter().map(Reason::to_string).collect();
-                f.write_str(&reasons.join("; "))
+                let reasons: Vec<String> = unmet
+                    .iter()
+                    .take(MAX_REASONS_SHOWN)
+                    .map(Reason::to_string)
+                    .collect();
+                f.write_str(&reasons.join("; "))?;
+                if unmet.len() > MAX_REASONS_SHOWN {
+                    write!(f, "; and {} more", unmet.len() - MAX_REASONS_SHOWN)?;
+                }
+                Ok(())
             }
             Fault::UnstratifiedAxioms => f.write_str(
                 "the derived predicates depend on each other negatively in a cycle (not stratified)",

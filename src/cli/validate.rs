@@ -36,7 +36,12 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
     let (verdict, trace) = validate_with_trace(&domain, &problem, &plan);
     if verbose {
         for (index, step) in trace.iter().enumerate() {
-            outln!("step {} {} (cost {})", index + 1, step.text, step.cost);
+            outln!(
+                "step {} {} (cost {})",
+                index + 1,
+                apf_pddl::diagnostic::shorten(&step.text, apf_pddl::diagnostic::MAX_MESSAGE_CHARS),
+                step.cost
+            );
             for fact in &step.added {
                 outln!("  + {fact}");
             }
