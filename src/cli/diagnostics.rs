@@ -311,3 +311,46 @@ pub fn more_line(source: &SourceFile, left_out: &[Diagnostic]) -> String {
         if warnings == 1 { "" } else { "s" },
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use apf_pddl::ast::Span;
+    use apf_pddl::DiagnosticKind;
+
+    #[test]
+    fn a_fault_far_along_a_line_is_shown_in_a_window_with_its_real_column() {
+        let text = format!("{}(undeclared ?x)", " ".repeat(100_000));
+        let source = SourceFile::new("long.pddl", text);
+        let diagnostic = Diagnostic::error(
+            DiagnosticKind::UndeclaredPredicate("undeclared".into()),
+            Span::new(100_001, 100_011),
+            "expected a declared predicate",
+        );
+        let out = render(&diagnostic, &source);
+        assert!(out.contains("[long.pddl:1:100002]"), "{out}");
+        assert!(out.contains("…"), "{out}");
+        assert!(out.len() < 1_500, "{} bytes:\n{out}", out.len());
+    }
+
+    #[test]
+    fn related_places_far_away_are_named_not_drawn() {
+        let text = "(a)\n".repeat(1_000);
+        let source = SourceFile::new("far.pddl", text);
+        let diagnostic = Diagnostic::error(
+            DiagnosticKind::Duplicate {
+                what: "action".into(),
+                name: "a".into(),
+            },
+            Span::new(3_997, 3_998),
+            "defined again here",
+        )
+        .with_related(Span::new(1, 2), "first defined here");
+        let out = render(&diagnostic, &source);
+        assert!(
+            out.contains("see also: first defined here: line 1"),
+            "{out}"
+        );
+        assert!(out.lines().count() < 15, "{out}");
+    }
+}
