@@ -466,7 +466,13 @@ fn estimate_with_a_huge_mesh_ends_in_seconds() {
         None,
         Duration::from_secs(120),
     );
-    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    // A sphere where a block stands may not explain the image: exit 1 is that verdict.
+    assert!(
+        matches!(run.code, Some(0 | 1)),
+        "{:?}: {}",
+        run.code,
+        run.stderr
+    );
     assert!(run.elapsed < Duration::from_secs(60), "{:?}", run.elapsed);
 }
 
