@@ -27,6 +27,16 @@ const BURN_IN: usize = 5;
 /// burn-in.
 const PRUNE: f64 = 30.0;
 
+/// During burn-in, graphs whose best particle trails the best graph's by more than this
+/// (tempered) are dropped.
+const PRUNE_EARLY: f64 = 300.0;
+
+/// Particles a belief holds at most before graphs get fewer than `particles_per_graph` each.
+const PARTICLE_BUDGET: usize = 4000;
+
+/// Particles per graph at least.
+const MIN_PER_GRAPH: usize = 20;
+
 /// Iterations run at least after a new observation.
 const AFTER_OBSERVATION: usize = 3;
 
@@ -115,8 +125,10 @@ impl Belief {
                 belief.sample_structures()
             }
         };
+        let structures_len = structures.len();
         for structure in structures {
-            belief.add_graph(structure, belief.config.particles_per_graph);
+            let count = belief.per_graph_for(structures_len);
+            belief.add_graph(structure, count);
         }
         belief.measure();
         belief.record(start, 0.0);
@@ -515,14 +527,21 @@ impl Belief {
     /// Shares the particles out by posterior (with the floor), then resamples each graph
     /// systematically when its effective sample size is below half or its share changed.
     fn resample(&mut self) {
-        let per_graph = self.config.particles_per_graph;
-        let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
         // Burn-in: every graph keeps its full share until its cloud has had a few iterations
         // to find its own optimum; only then does the posterior move particles between graphs.
+        // Graphs whose best particle is hopeless leave early, so many graphs cost less.
+        if self.iteration >= 2 {
+            self.prune(if self.iteration <= BURN_IN {
+                PRUNE_EARLY
+            } else {
+                PRUNE
+            });
+        }
+        let per_graph = self.per_graph_for(self.graphs.len());
+        let floor = ((per_graph as f64 * self.config.floor_fraction).round() as usize).max(1);
         let counts = if self.iteration <= BURN_IN {
             vec![per_graph; self.graphs.len()]
         } else {
-            self.prune();
             let masses = graph_masses(&self.graphs, self.temperature);
             allocate(&masses, per_graph * self.graphs.len(), floor)
         };
@@ -549,22 +568,45 @@ impl Belief {
         }
     }
 
-    /// After burn-in, graphs whose tempered evidence trails the best by more than [`PRUNE`]
-    /// (a posterior share below 10⁻¹³) leave the belief: their particles would only measure
-    /// what is already decided. Sampled beliefs retire graphs by MCMC instead.
-    fn prune(&mut self) {
+    /// Particles per graph when `graphs` graphs share the belief: `particles_per_graph`, or
+    /// fewer (20 at least) when more than [`PARTICLE_BUDGET`] particles would be needed — a
+    /// belief over hundreds of graphs spends its first iterations telling them apart, which a
+    /// small cloud each does as well.
+    fn per_graph_for(&self, graphs: usize) -> usize {
+        let budget = PARTICLE_BUDGET / graphs.max(1);
+        self.config
+            .particles_per_graph
+            .min(budget.max(MIN_PER_GRAPH))
+    }
+
+    /// Graphs that trail the best by more than `margin` tempered log-units leave the belief
+    /// (by evidence after burn-in; by their best particle during it, since clouds still
+    /// spread): their particles would only measure what is already decided. Sampled beliefs
+    /// retire graphs by MCMC instead.
+    fn prune(&mut self, margin: f64) {
         if self.sampled || self.graphs.len() < 2 {
             return;
         }
         let temperature = self.temperature.max(1e-9);
+        let early = self.iteration <= BURN_IN;
+        let score = |g: &GraphBelief| {
+            if early {
+                g.particles
+                    .iter()
+                    .map(|p| p.log_likelihood)
+                    .fold(f64::NEG_INFINITY, f64::max)
+                    / temperature
+            } else {
+                g.log_evidence / temperature
+            }
+        };
         let best = self
             .graphs
             .iter()
-            .map(|g| g.log_evidence / temperature)
+            .map(score)
             .fold(f64::NEG_INFINITY, f64::max);
         if best.is_finite() {
-            self.graphs
-                .retain(|g| g.log_evidence / temperature >= best - PRUNE);
+            self.graphs.retain(|g| score(g) >= best - margin);
         }
     }
 

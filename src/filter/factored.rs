@@ -11,8 +11,9 @@
 //! group, not with the scene. Per group and multiset of geometries, a [`Belief`] runs to
 //! convergence (cached: identical objects are interchangeable, so the multiset is what counts);
 //! its tempered marginal likelihood scores the assignment. The assignment starts from the
-//! observed volume of each group (big objects to big groups), then improves by moving one object
-//! to another group or swapping two of different geometry, while the total evidence rises. The
+//! observed volume of each group (big objects to big groups), then — while the combined estimate
+//! does not explain the image — improves by moving one object to another group or swapping two
+//! of different geometry, while the total evidence rises. The
 //! posterior over the assignments explored, times each group's posterior over its graphs, is
 //! the reported belief; the fit of the combined MAP is measured on the whole image.
 
@@ -170,6 +171,11 @@ impl FactoredBelief {
         let budget = 4 + 2 * self.model.objects.len();
         let mut evaluations = 0;
         'search: while evaluations < budget {
+            // An assignment whose combined estimate explains the image needs no search: a
+            // better one could only explain the same pixels.
+            if self.estimate.as_ref().is_some_and(|e| e.fit.good) {
+                break;
+            }
             for candidate in self.neighbours() {
                 let fresh = self.unevaluated(&candidate);
                 let evidence = self.total_evidence(&candidate);
