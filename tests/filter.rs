@@ -270,13 +270,21 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
         belief.is_sampled(),
         "7 objects exceed the enumeration budget"
     );
-    let first: Vec<String> = belief.graphs().iter().map(|g| g.class.clone()).collect();
+    let first: Vec<String> = belief
+        .graphs()
+        .iter()
+        .map(|g| g.class.to_string())
+        .collect();
     let estimate = belief.run(|_| {});
     assert!(
         belief.history().len() > 12,
         "sampled graphs run at least 12 iterations"
     );
-    let last: Vec<String> = belief.graphs().iter().map(|g| g.class.clone()).collect();
+    let last: Vec<String> = belief
+        .graphs()
+        .iter()
+        .map(|g| g.class.to_string())
+        .collect();
     assert_ne!(first, last, "MCMC replaced weak graphs with proposals");
     assert!(estimate
         .structure

@@ -213,7 +213,7 @@ pub fn run(
                 .posterior
                 .iter()
                 .take(4)
-                .map(|g| (g.class.clone(), g.probability, g.log_evidence))
+                .map(|g| (g.class.to_string(), g.probability, g.log_evidence))
                 .collect(),
             converged: estimate.converged,
             iterations: belief.history().len() - before,
@@ -305,7 +305,8 @@ pub fn run(
                 matches!(filter_action, crate::filter::Action::Pick { .. }).then_some(robot);
             expected = Some(
                 predict_structure(&estimate.structure, &filter_action)
-                    .class_key(&belief.model().objects),
+                    .class_key(&belief.model().objects)
+                    .to_string(),
             );
         } else {
             // The world did not do what the plan assumed: whatever the estimate says next, the

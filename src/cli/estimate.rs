@@ -294,7 +294,15 @@ fn write_report(
     };
     write(
         "estimate.pddl",
-        print_problem(&write_problem(scene, database, PoseFluents::Include)),
+        print_problem(&write_problem(
+            scene,
+            database,
+            if belief.config().estimate_yaw {
+                PoseFluents::Include
+            } else {
+                PoseFluents::PositionsOnly
+            },
+        )),
     )?;
     write("map.dot", scene_dot(&scene.graph))?;
     let report = serde_json::json!({

@@ -111,7 +111,7 @@ pub fn trial(
     let estimate = belief.run(|_| {});
     let seconds = start.elapsed().as_secs_f64();
     let true_class = structure_of(truth, &objects, &robots).class_key(&objects);
-    let correct = estimate.map_class() == true_class;
+    let correct = true_class == estimate.map_class();
     let (errors, covered) = if correct {
         matched_errors(truth, database, &objects, &estimate)
     } else {
@@ -121,7 +121,7 @@ pub fn trial(
         objects: objects.len(),
         arrangements: Vec::new(),
         map_class: estimate.map_class().to_string(),
-        true_class,
+        true_class: true_class.to_string(),
         correct,
         map_probability: estimate.map_probability(),
         errors,

@@ -2,7 +2,7 @@
 //! and the convergence test; the MAP state as a scene graph, ready to write as PDDL axioms.
 
 use super::fit::Fit;
-use super::hypotheses::{Parent, Structure};
+use super::hypotheses::{ClassKey, Parent, Structure};
 use super::model::Model;
 use super::resample::normalized;
 use super::GraphBelief;
@@ -13,7 +13,7 @@ use serde::Serialize;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GraphPosterior {
     /// The class key (the structure with identical objects interchangeable).
-    pub class: String,
+    pub class: ClassKey,
     /// Its posterior probability.
     pub probability: f64,
     /// Its log evidence: the log mean likelihood of its particles.

@@ -123,6 +123,11 @@ impl FactoredBelief {
         &self.model
     }
 
+    /// The settings.
+    pub fn config(&self) -> &FilterConfig {
+        &self.config
+    }
+
     /// The groups found in the image.
     pub fn groups(&self) -> &[Group] {
         &self.groups

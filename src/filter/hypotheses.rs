@@ -91,6 +91,39 @@ impl KnownObject {
     }
 }
 
+/// A graph class: a structure up to swapping objects of identical geometry — the one key the
+/// filter, its estimate and the evaluation compare scenes by. It reads as the tree with
+/// geometry names: `table: block-6cm[on colgate-box[]]; table: bowl-16cm[in can-330ml[]] |
+/// absent: ` (the colgate box rests on a block; a can is in the bowl), roots and children sorted.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(transparent)]
+pub struct ClassKey(String);
+
+impl ClassKey {
+    /// The key as text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for ClassKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl PartialEq<str> for ClassKey {
+    fn eq(&self, other: &str) -> bool {
+        self.0 == other
+    }
+}
+
+impl PartialEq<&str> for ClassKey {
+    fn eq(&self, other: &&str) -> bool {
+        self.0 == *other
+    }
+}
+
 /// Where an object is in a structure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Parent {
@@ -148,7 +181,7 @@ impl Structure {
 
     /// The class key: the structure with objects of identical geometry made interchangeable.
     /// Two structures with the same key describe the same scene up to relabelling.
-    pub fn class_key(&self, objects: &[KnownObject]) -> String {
+    pub fn class_key(&self, objects: &[KnownObject]) -> ClassKey {
         fn node(structure: &Structure, objects: &[KnownObject], i: usize) -> String {
             let mut children: Vec<String> = structure
                 .children(i)
@@ -176,7 +209,11 @@ impl Structure {
         }
         roots.sort();
         absent.sort();
-        format!("{} | absent: {}", roots.join("; "), absent.join(", "))
+        ClassKey(format!(
+            "{} | absent: {}",
+            roots.join("; "),
+            absent.join(", ")
+        ))
     }
 
     /// Whether geometry allows it: parents have the surface the relation needs, what is in a
@@ -331,7 +368,7 @@ pub fn enumerate(
         }
         options.push(here);
     }
-    let mut classes: BTreeMap<String, (Structure, usize)> = BTreeMap::new();
+    let mut classes: BTreeMap<ClassKey, (Structure, usize)> = BTreeMap::new();
     let mut labelled = 0usize;
     let mut choice = vec![0usize; n];
     loop {
@@ -502,7 +539,10 @@ mod tests {
             known("bowl", "bowl-16cm", true),
         ];
         let classes = enumerate(&objects, &["pr2".into()], &database, 100).expect("within budget");
-        let keys: Vec<String> = classes.iter().map(|(s, _)| s.class_key(&objects)).collect();
+        let keys: Vec<String> = classes
+            .iter()
+            .map(|(s, _)| s.class_key(&objects).to_string())
+            .collect();
         assert!(
             keys.iter().any(|k| k.contains("bowl-16cm[in block-6cm[]]")),
             "{keys:?}"

@@ -6,7 +6,7 @@ use super::model::{rotated_half, Initialization, Model};
 use super::Particle;
 use crate::scene::Pose2;
 use crate::sensor::DepthImage;
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Point3;
 use rand::{Rng, RngExt};
 
 /// Readings above the table plane, in the world frame: what the data-driven start samples.
@@ -192,19 +192,10 @@ fn sample_pose<R: Rng>(
         0.0
     };
     let mut pose = Pose2::new(0.0, 0.0, yaw);
-    // The parent's world pose, for the data-driven start's conversion into its frame.
+    // The parent's support frame, for the data-driven start's conversion into it.
     let mut world = Vec::new();
     model.world_poses(structure, poses, &mut world);
-    let base = match parent {
-        Parent::Table => Some(Isometry3::identity()),
-        Parent::On(p) | Parent::In(p) => world[p],
-        _ => None,
-    };
-    let origin = if parent == Parent::Table {
-        surface.area.centre
-    } else {
-        nalgebra::Point2::origin()
-    };
+    let frame = model.support_frame(parent, &world);
     let half = match parent {
         Parent::Table | Parent::In(_) => (surface.area.half
             - rotated_half(&model.geometries[i].footprint, yaw))
@@ -212,20 +203,14 @@ fn sample_pose<R: Rng>(
         _ => surface.area.half,
     };
     let uniform = |rng: &mut R, pose: &mut Pose2| {
-        pose.x = origin.x + rng.random_range(-half.x..=half.x);
-        pose.y = origin.y + rng.random_range(-half.y..=half.y);
+        pose.x = rng.random_range(-half.x..=half.x);
+        pose.y = rng.random_range(-half.y..=half.y);
     };
-    match (initialization, base) {
+    match (initialization, frame) {
         // A quarter of data-driven draws are uniform where the object would be seen at its top
         // or hidden behind something: readings show where objects are, but not where hidden
         // ones are.
-        (Initialization::DataDriven, Some(base)) if rng.random_bool(0.25) || points.is_empty() => {
-            let support_origin = if parent == Parent::Table {
-                nalgebra::Point2::origin()
-            } else {
-                surface.area.centre
-            };
-            let frame = base * Pose2::default().on_support(support_origin, surface.z);
+        (Initialization::DataDriven, Some(frame)) if rng.random_bool(0.25) || points.is_empty() => {
             let camera = model.renderer.camera();
             for _ in 0..50 {
                 uniform(rng, &mut pose);
@@ -235,13 +220,7 @@ fn sample_pose<R: Rng>(
                 }
             }
         }
-        (Initialization::DataDriven, Some(base)) => {
-            let support_origin = if parent == Parent::Table {
-                nalgebra::Point2::origin()
-            } else {
-                surface.area.centre
-            };
-            let frame = base * Pose2::default().on_support(support_origin, surface.z);
+        (Initialization::DataDriven, Some(frame)) => {
             // Readings of the object's own top, or — when that is hidden, as under a stack —
             // of the top of something resting on it, which lies over its support.
             let tops = tops_above_base(structure, model, i);

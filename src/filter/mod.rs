@@ -26,7 +26,7 @@ pub use belief::{Belief, IterationStats};
 pub use estimate::{Estimate, GraphPosterior, ObjectEstimate};
 pub use factored::{FactoredBelief, Slot};
 pub use fit::{Fit, Residual};
-pub use hypotheses::{known_objects, structure_of, KnownObject, Parent, Structure};
+pub use hypotheses::{known_objects, structure_of, ClassKey, KnownObject, Parent, Structure};
 pub use likelihood::{Likelihood, LikelihoodError, LikelihoodModel};
 pub use model::{Convergence, FilterConfig, Initialization, Model, ModelError};
 pub use predict::{Action, Destination};
@@ -49,7 +49,7 @@ pub struct GraphBelief {
     /// The discrete structure.
     pub structure: Structure,
     /// Its class key.
-    pub class: String,
+    pub class: ClassKey,
     /// Its particles.
     pub particles: Vec<Particle>,
     /// log of its particles' mean likelihood: the graph's evidence.

@@ -5,6 +5,7 @@ use super::hypotheses::{KnownObject, Parent, Structure};
 use super::likelihood::LikelihoodModel;
 use crate::geometry::{collision, Geometry, GeometryDb, Rect2, SupportSurface};
 use crate::render::{MeshId, Placed, Renderer};
+use crate::scene::placement::{rest_on, support_frame};
 use crate::scene::{Pose2, ValidityOptions};
 use crate::sensor::Camera;
 use nalgebra::{Isometry3, Point2, Point3, Vector2};
@@ -272,24 +273,22 @@ impl Model {
         out.resize(self.objects.len(), None);
         for i in structure.order() {
             let parent = structure.parents[i];
-            let base = match parent {
-                Parent::Table => Isometry3::identity(),
-                Parent::On(p) | Parent::In(p) => match out[p] {
-                    Some(pose) => pose,
-                    None => continue,
-                },
-                _ => continue,
-            };
-            let Some(surface) = self.support(parent) else {
-                continue;
-            };
-            let origin = if parent == Parent::Table {
-                Point2::origin()
-            } else {
-                surface.area.centre
-            };
-            out[i] = Some(base * poses[i].on_support(origin, surface.z));
+            if let (Some(base), Some(surface)) = (parent_world(parent, out), self.support(parent)) {
+                out[i] = Some(rest_on(&base, &surface, &poses[i]));
+            }
         }
+    }
+
+    /// The support frame a parent link gives, from the world poses placed so far.
+    pub fn support_frame(
+        &self,
+        parent: Parent,
+        world: &[Option<Isometry3<f64>>],
+    ) -> Option<Isometry3<f64>> {
+        Some(support_frame(
+            &parent_world(parent, world)?,
+            &self.support(parent)?,
+        ))
     }
 
     /// The placements the renderer draws for world poses.
@@ -364,19 +363,25 @@ impl Model {
             Parent::On(_) => Vector2::zeros(),
             _ => rotated_half(&self.geometries[i].footprint, pose.yaw),
         };
+        // Support-frame coordinates are centred on the surface.
         let half = (surface.area.half - margin).map(|h| h.max(0.0));
-        let centre = if parent == Parent::Table {
-            surface.area.centre
-        } else {
-            Point2::origin()
-        };
-        pose.x = pose.x.clamp(centre.x - half.x, centre.x + half.x);
-        pose.y = pose.y.clamp(centre.y - half.y, centre.y + half.y);
+        pose.x = pose.x.clamp(-half.x, half.x);
+        pose.y = pose.y.clamp(-half.y, half.y);
     }
 
     /// The world point at the centre of object `i`'s top for a world pose.
     pub fn top_centre(&self, i: usize, world: &Isometry3<f64>) -> Point3<f64> {
         world * Point3::new(0.0, 0.0, self.geometries[i].size.z)
+    }
+}
+
+/// The world frame of a parent: the table's is the world's own (its top at z = 0), an
+/// object's is its placement so far, a hand or absence gives none.
+fn parent_world(parent: Parent, world: &[Option<Isometry3<f64>>]) -> Option<Isometry3<f64>> {
+    match parent {
+        Parent::Table => Some(Isometry3::identity()),
+        Parent::On(p) | Parent::In(p) => world[p],
+        _ => None,
     }
 }
 

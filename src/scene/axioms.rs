@@ -641,6 +641,9 @@ fn function_text(function: &FunctionTerm<Name>) -> String {
 pub enum PoseFluents {
     /// The pose fluents `x`, `y` and `yaw` of every object.
     Include,
+    /// `x` and `y` only: for a state whose yaw was not measured (an estimate made without
+    /// estimating yaw), so no `(= (yaw o) 0)` claims what nobody saw.
+    PositionsOnly,
     /// No numbers: the purely symbolic task, for planners without numeric fluents (Fast
     /// Downward).
     Omit,
@@ -703,10 +706,12 @@ pub fn write_problem(scene: &Scene, database: &GeometryDb, poses: PoseFluents) -
             init.push(atom("handempty", &[graph.name(robot)]));
         }
     }
-    if poses == PoseFluents::Include {
+    if poses != PoseFluents::Omit {
+        let with_yaw = poses == PoseFluents::Include;
         for id in graph.objects() {
             let pose = graph.pose(id).unwrap_or_default();
-            for (function, value) in [("x", pose.x), ("y", pose.y), ("yaw", pose.yaw)] {
+            let fluents = [("x", pose.x), ("y", pose.y), ("yaw", pose.yaw)];
+            for (function, value) in fluents.into_iter().take(if with_yaw { 3 } else { 2 }) {
                 init.push(InitElement::Assign {
                     function: FunctionTerm::new(
                         Name::new(function),

@@ -408,7 +408,7 @@ impl SceneGraph {
                     Relation::On | Relation::In => {
                         let geometry = database.get(self.geometry_name(parent)?)?;
                         let surface = geometry.support(relation == Relation::In)?;
-                        pose.on_support(surface.area.centre, surface.z)
+                        return Some(super::placement::rest_on(&base, surface, pose));
                     }
                 };
                 Some(base * local)

@@ -8,6 +8,7 @@
 
 mod axioms;
 mod graph;
+pub mod placement;
 mod pose;
 pub mod random;
 mod validity;
