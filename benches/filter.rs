@@ -5,8 +5,8 @@
 //! `cargo bench --bench filter`; figures in the README's performance section.
 
 use apf::eval::clutter::ClutterScene;
-use apf::eval::filter::simulated_observation;
-use apf::filter::{known_objects, Belief, FactoredBelief, FilterConfig, Model};
+use apf::eval::filter::estimation_setup;
+use apf::filter::{Belief, FactoredBelief, FilterConfig, Model};
 use apf::geometry::GeometryDb;
 use apf::scene::read_scene;
 use apf::sensor::{Camera, DepthImage, KinectNoise};
@@ -25,24 +25,15 @@ fn setup() -> (Model, FilterConfig, DepthImage) {
         read_scene(&apf::pddl::parse_problem(&text).expect("parses"), &database).expect("a scene");
     let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
-    let observation = simulated_observation(
+    let (model, observation) = estimation_setup(
         &scene.graph,
         &database,
         &camera,
         &KinectNoise::default(),
+        &config,
         1,
-        config.downsample,
     )
     .expect("renders");
-    let model = Model::working(
-        known_objects(&scene.graph),
-        vec!["pr2".into()],
-        &database,
-        "table-top",
-        &camera,
-        &config,
-    )
-    .expect("model");
     (model, config, observation)
 }
 
@@ -85,24 +76,15 @@ fn factored(c: &mut Criterion) {
             ..ClutterScene::default()
         }
         .draw(&database, &camera, &mut rng);
-        let observation = simulated_observation(
+        let (model, observation) = estimation_setup(
             &truth,
             &database,
             &camera,
             &KinectNoise::default(),
+            &config,
             1,
-            config.downsample,
         )
         .expect("renders");
-        let model = Model::working(
-            known_objects(&truth),
-            vec!["pr2".into()],
-            &database,
-            "table-top",
-            &camera,
-            &config,
-        )
-        .expect("model");
         group.bench_function(format!("{objects} objects"), |b| {
             b.iter(|| {
                 let mut belief =

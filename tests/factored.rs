@@ -5,8 +5,8 @@
 
 mod common;
 
-use apf::eval::filter::simulated_observation;
-use apf::filter::{known_objects, Belief, FactoredBelief, FilterConfig, Likelihood, Model};
+use apf::eval::filter::estimation_setup;
+use apf::filter::{Belief, FactoredBelief, FilterConfig, Likelihood, Model};
 use apf::geometry::GeometryDb;
 use apf::scene::{Pose2, Relation, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
@@ -28,30 +28,19 @@ fn scene(objects: &[(&str, &str, Option<&str>, Relation, Pose2)]) -> SceneGraph 
 }
 
 fn setup(truth: &SceneGraph, seed: u64) -> (Model, FilterConfig, apf::sensor::DepthImage) {
-    let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     let config = FilterConfig {
         seed,
         ..FilterConfig::default()
     };
-    let observation = simulated_observation(
+    let (model, observation) = estimation_setup(
         truth,
-        &database,
-        &camera,
+        &GeometryDb::bundled(),
+        &Camera::kinect_pr2(),
         &KinectNoise::default(),
+        &config,
         seed,
-        config.downsample,
     )
     .expect("renders");
-    let model = Model::working(
-        known_objects(truth),
-        vec!["pr2".into()],
-        &database,
-        "table-top",
-        &camera,
-        &config,
-    )
-    .expect("model");
     (model, config, observation)
 }
 

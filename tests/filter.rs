@@ -4,7 +4,7 @@
 
 mod common;
 
-use apf::eval::filter::{simulated_observation, trial};
+use apf::eval::filter::{estimation_setup, trial};
 use apf::filter::known_objects;
 use apf::filter::{Action, Belief, FilterConfig, KnownObject, Model};
 use apf::geometry::GeometryDb;
@@ -247,24 +247,15 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
         sampled_graphs: 12,
         ..FilterConfig::default()
     };
-    let observation = simulated_observation(
+    let (model, observation) = estimation_setup(
         &truth,
         &database,
         &camera,
         &KinectNoise::default(),
+        &config,
         4,
-        config.downsample,
     )
     .expect("renders");
-    let model = Model::working(
-        known_objects(&truth),
-        vec!["pr2".into()],
-        &database,
-        "table-top",
-        &camera,
-        &config,
-    )
-    .expect("model");
     let mut belief = Belief::new(model, config, observation).expect("belief");
     assert!(
         belief.is_sampled(),

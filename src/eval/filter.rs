@@ -75,6 +75,34 @@ pub fn simulated_observation(
         .downsampled(downsample))
 }
 
+/// What an estimate of `truth` starts from: the filter's model of its objects (held ones in the
+/// hand) at `config`'s working resolution, and a Kinect observation of it drawn from `seed`.
+pub fn estimation_setup(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    config: &FilterConfig,
+    seed: u64,
+) -> Result<(Model, DepthImage), ModelError> {
+    let table = truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string();
+    let observation =
+        simulated_observation(truth, database, camera, sensor, seed, config.downsample)?;
+    let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();
+    let model = Model::working(
+        known_objects(truth),
+        robots,
+        database,
+        &table,
+        camera,
+        config,
+    )?;
+    Ok((model, observation))
+}
+
 /// Simulates an observation of `truth` through `sensor` (noise drawn from `seed`), estimates
 /// the scene with `config`, and scores the estimate.
 pub fn trial(
@@ -85,22 +113,8 @@ pub fn trial(
     config: &FilterConfig,
     seed: u64,
 ) -> Result<Trial, ModelError> {
-    let table = truth
-        .geometry_name(truth.table())
-        .unwrap_or("table-top")
-        .to_string();
-    let observation =
-        simulated_observation(truth, database, camera, sensor, seed, config.downsample)?;
-    let objects = known_objects(truth);
-    let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();
-    let model = Model::working(
-        objects.clone(),
-        robots.clone(),
-        database,
-        &table,
-        camera,
-        config,
-    )?;
+    let (model, observation) = estimation_setup(truth, database, camera, sensor, config, seed)?;
+    let (objects, robots) = (model.objects.clone(), model.robots.clone());
     let start = Instant::now();
     let config = FilterConfig {
         seed,
