@@ -6,10 +6,12 @@
 //!
 //! ```text
 //! cargo run --release --example evaluate_filter -- [--scenes N] [--min K] [--max K]
-//!     [--paper-seeds S] [--out DIR]
+//!     [--paper-seeds S] [--out DIR] [--tables-from TRIALS.jsonl]
 //! ```
 //! Defaults: 50 scenes per object count from 3 to 10, 20 seeds per paper scene, results
 //! (Markdown tables, one JSON line per trial, the reliability diagram) in `benches/results/`.
+//! `--tables-from` makes the tables of a trial log again (of a run stopped early, say) without
+//! running anything.
 
 use apf::eval::clutter::{Arrangement, ClutterScene};
 use apf::eval::filter::{trial, Calibration, Row, Trial};
@@ -28,6 +30,7 @@ struct Options {
     max: usize,
     paper_seeds: u64,
     out: PathBuf,
+    tables_from: Option<PathBuf>,
 }
 
 fn options() -> Options {
@@ -37,6 +40,7 @@ fn options() -> Options {
         max: 10,
         paper_seeds: 20,
         out: PathBuf::from("benches/results"),
+        tables_from: None,
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     for pair in args.chunks(2) {
@@ -52,6 +56,7 @@ fn options() -> Options {
             "--max" => options.max = number() as usize,
             "--paper-seeds" => options.paper_seeds = number(),
             "--out" => options.out = PathBuf::from(value),
+            "--tables-from" => options.tables_from = Some(PathBuf::from(value)),
             other => panic!("unknown option {other}"),
         }
     }
@@ -60,14 +65,33 @@ fn options() -> Options {
 
 fn main() {
     let options = options();
+    std::fs::create_dir_all(&options.out).expect("the results folder");
+    let trials = match &options.tables_from {
+        Some(path) => std::fs::read_to_string(path)
+            .expect("the trial log")
+            .lines()
+            .map(|line| {
+                let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+                let trial: Trial = serde_json::from_value(value["trial"].clone()).expect("a trial");
+                (value["scene"].as_str().unwrap_or("").to_string(), trial)
+            })
+            .collect(),
+        None => run_all(&options),
+    };
+    let report = tables(&trials, &options.out.join("filter-reliability.png"));
+    println!("{report}");
+    std::fs::write(options.out.join("filter-evaluation.md"), report).expect("the report");
+}
+
+/// Runs every trial, logging each as a JSON line in `filter-trials.jsonl`.
+fn run_all(options: &Options) -> Vec<(String, Trial)> {
     let database = GeometryDb::bundled();
     let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
     let kinect = KinectNoise::default();
-    std::fs::create_dir_all(&options.out).expect("the results folder");
     let mut log = std::fs::File::create(options.out.join("filter-trials.jsonl")).expect("log");
-    let mut report = String::new();
-    let mut run = |truth: &SceneGraph, seed: u64, label: &str| -> Trial {
+    let mut all = Vec::new();
+    let mut run = |truth: &SceneGraph, seed: u64, label: &str| {
         let mut result =
             trial(truth, &database, &camera, &kinect, &config, seed).expect("the trial runs");
         result.arrangements = ClutterScene::arrangements(truth, &database, &camera);
@@ -86,63 +110,79 @@ fn main() {
                 result.true_class, result.map_class
             );
         }
-        result
+        all.push((label.to_string(), result));
     };
-
-    let mut all: Vec<Trial> = Vec::new();
-    if options.paper_seeds > 0 {
-        let _ = writeln!(report, "{}", Row::header("paper scene"));
-        for (name, truth) in paper_scenes(&database) {
-            let trials: Vec<Trial> = (0..options.paper_seeds)
-                .map(|seed| run(&truth, seed, &name))
-                .collect();
-            let _ = writeln!(report, "{}", Row::new(&name, &refs(&trials)).markdown());
-            all.extend(trials);
+    for (name, truth) in paper_scenes(&database) {
+        for seed in 0..options.paper_seeds {
+            run(&truth, seed, &name);
         }
     }
-    let mut clutter: Vec<Trial> = Vec::new();
-    let _ = writeln!(report, "\n{}", Row::header("cluttered scenes"));
     for count in options.min..=options.max {
         let generator = ClutterScene {
             objects: count,
             ..ClutterScene::default()
         };
-        let trials: Vec<Trial> = (0..options.scenes)
-            .map(|seed| {
-                let scene_seed = 1000 * count as u64 + seed;
-                let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(scene_seed);
-                let truth = generator.draw(&database, &camera, &mut rng);
-                run(&truth, scene_seed, &format!("clutter-{count}"))
-            })
-            .collect();
+        for seed in 0..options.scenes {
+            let scene_seed = 1000 * count as u64 + seed;
+            let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(scene_seed);
+            let truth = generator.draw(&database, &camera, &mut rng);
+            run(&truth, scene_seed, &format!("clutter-{count}"));
+        }
+    }
+    all
+}
+
+/// The tables: per paper scene, per object count of the cluttered scenes, per arrangement;
+/// the calibration table, and the reliability diagram drawn to `diagram`.
+fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
+    let mut report = String::new();
+    let mut labels: Vec<&str> = trials.iter().map(|(l, _)| l.as_str()).collect();
+    labels.dedup();
+    let of = |label: &str| -> Vec<&Trial> {
+        trials
+            .iter()
+            .filter(|(l, _)| l == label)
+            .map(|(_, t)| t)
+            .collect()
+    };
+    let (clutter, paper): (Vec<&str>, Vec<&str>) =
+        labels.iter().partition(|l| l.starts_with("clutter-"));
+    if !paper.is_empty() {
+        let _ = writeln!(report, "{}", Row::header("paper scene"));
+        for label in paper {
+            let _ = writeln!(report, "{}", Row::new(label, &of(label)).markdown());
+        }
+    }
+    let _ = writeln!(report, "\n{}", Row::header("cluttered scenes"));
+    for label in &clutter {
+        let count = label.trim_start_matches("clutter-");
         let _ = writeln!(
             report,
             "{}",
-            Row::new(&format!("{count} objects"), &refs(&trials)).markdown()
+            Row::new(&format!("{count} objects"), &of(label)).markdown()
         );
-        clutter.extend(trials);
     }
+    let cluttered: Vec<&Trial> = trials
+        .iter()
+        .filter(|(l, _)| l.starts_with("clutter-"))
+        .map(|(_, t)| t)
+        .collect();
     let _ = writeln!(report, "\n{}", Row::header("cluttered scenes holding"));
     for kind in Arrangement::ALL {
-        let holding: Vec<&Trial> = clutter
+        let holding: Vec<&Trial> = cluttered
             .iter()
+            .copied()
             .filter(|t| t.arrangements.contains(&kind))
             .collect();
         let _ = writeln!(report, "{}", Row::new(kind.name(), &holding).markdown());
     }
-    all.extend(clutter);
-    let calibration = Calibration::new(&refs(&all));
+    let all: Vec<&Trial> = trials.iter().map(|(_, t)| t).collect();
+    let calibration = Calibration::new(&all);
     let _ = writeln!(report, "\n{}", calibration_table(&calibration));
-    let diagram = options.out.join("filter-reliability.png");
-    if let Err(error) = apf::report::reliability_diagram(&diagram, &calibration.bins) {
+    if let Err(error) = apf::report::reliability_diagram(diagram, &calibration.bins) {
         eprintln!("{error}");
     }
-    println!("{report}");
-    std::fs::write(options.out.join("filter-evaluation.md"), report).expect("the report");
-}
-
-fn refs(trials: &[Trial]) -> Vec<&Trial> {
-    trials.iter().collect()
+    report
 }
 
 fn calibration_table(calibration: &Calibration) -> String {

@@ -14,7 +14,9 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 
 /// One kind of arrangement a scene may hold; the evaluation reports by each.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Arrangement {
     /// An object rests on another object.

@@ -16,7 +16,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// The outcome of one estimate against the truth.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Trial {
     /// How many objects the scene holds.
     pub objects: usize,

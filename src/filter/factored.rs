@@ -31,6 +31,10 @@ use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// More runs of a group's belief, from other seeds, while its estimate does not explain the
+/// group's image.
+const RESTARTS: usize = 2;
+
 /// Where an assignment puts an object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -274,17 +278,9 @@ impl FactoredBelief {
         if let Some(evaluated) = self.cache.get(&key) {
             return evaluated.evidence;
         }
-        let model = self.model.restricted(members, self.regions[group].clone());
-        let observation =
-            self.groups[group].observation(&self.observation, self.model.renderer.background());
-        let config = FilterConfig {
-            seed: self.config.seed ^ (group as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15),
-            ..self.config.clone()
-        };
-        let Ok(mut belief) = Belief::new(model, config, observation) else {
+        let Some((belief, estimate)) = self.run_group(group, members) else {
             return f64::NEG_INFINITY;
         };
-        let estimate = belief.run(|_| {});
         // The gain over the empty group, tempered by the group's own correlation factor: a
         // sum over groups of independent-pixel evidence, whatever each group's correlation.
         let temperature = belief.temperature().max(1e-9);
@@ -303,6 +299,40 @@ impl FactoredBelief {
             },
         );
         evidence
+    }
+
+    /// A group's belief over `members`, run to convergence; while its estimate does not explain
+    /// the group's image, up to [`RESTARTS`] more runs from other seeds (a cloud or a pruned
+    /// graph that missed the truth is a matter of the draw), keeping the run whose best graph
+    /// explains the image best.
+    fn run_group(&self, group: usize, members: &[usize]) -> Option<(Belief, Estimate)> {
+        let observation =
+            self.groups[group].observation(&self.observation, self.model.renderer.background());
+        let mut best: Option<(Belief, Estimate, f64)> = None;
+        for attempt in 0..=RESTARTS {
+            let model = self.model.restricted(members, self.regions[group].clone());
+            let config = FilterConfig {
+                seed: self.config.seed
+                    ^ (group as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ (attempt as u64).wrapping_mul(0xD1B5_4A32_D192_ED03),
+                ..self.config.clone()
+            };
+            let mut belief = Belief::new(model, config, observation.clone()).ok()?;
+            let estimate = belief.run(|_| {});
+            let explains = belief
+                .graphs()
+                .iter()
+                .map(|g| g.log_evidence)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let good = estimate.fit.good;
+            if best.as_ref().is_none_or(|(_, _, b)| explains > *b) {
+                best = Some((belief, estimate, explains));
+            }
+            if good {
+                break;
+            }
+        }
+        best.map(|(belief, estimate, _)| (belief, estimate))
     }
 
     /// Assignments one step away, most promising first: an object moved from a group with more
