@@ -110,9 +110,9 @@ def run(config, domain, problem, limit):
 
 def sizes(benchmarks, wanted):
     """The first problem of each domain: FD's translator's sizes beside apf's grounded task."""
-    print("| domain | problem | FD variables | FD facts | apf facts | FD operators | apf operators "
-          "| FD axioms | apf axioms | apf operators ≤ FD |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
+    print("| domain | problem | FD variables | apf variables | FD facts | apf values | apf STRIPS facts "
+          "| FD operators | apf operators | FD axioms | apf axioms | apf ≤ FD (variables, values, operators) |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|")
     fewer = total = 0
     for folder in sorted(os.listdir(benchmarks)):
         path = os.path.join(benchmarks, folder)
@@ -131,16 +131,20 @@ def sizes(benchmarks, wanted):
         # The grounded sizes are reported however the search ends; a short limit bounds it.
         with tempfile.TemporaryDirectory() as work:
             stats = os.path.join(work, "stats.json")
-            subprocess.run([APF, "plan", domain, problem, "--search", "bfs", "--time-limit", "10",
+            subprocess.run([APF, "plan", domain, problem, "--search", "bfs", "--time-limit", "2",
                             "--stats-json", stats], capture_output=True, text=True)
             grounding = json.load(open(stats))["grounding"] if os.path.exists(stats) else {}
-        mine = [grounding.get("facts"), grounding.get("operators"), grounding.get("axioms")]
-        ok = None not in (mine[1], fd["operators"]) and mine[1] <= fd["operators"]
+        mine = {key: grounding.get(key) for key in ["variables", "values", "facts", "operators", "axioms"]}
+        pairs = [(mine["variables"], fd["variables"]), (mine["values"], fd["facts"]),
+                 (mine["operators"], fd["operators"])]
+        ok = all(None not in pair and pair[0] <= pair[1] for pair in pairs)
         fewer += ok
         total += 1
-        print(f"| {folder} | {problems[0]} | {fd['variables']} | {fd['facts']} | {mine[0]} | "
-              f"{fd['operators']} | {mine[1]} | {fd['axioms']} | {mine[2]} | {'yes' if ok else 'no'} |")
-    print(f"\napf has as few operators as FD's translator, or fewer, on {fewer} of {total} domains")
+        print(f"| {folder} | {problems[0]} | {fd['variables']} | {mine['variables']} | {fd['facts']} | "
+              f"{mine['values']} | {mine['facts']} | {fd['operators']} | {mine['operators']} | "
+              f"{fd['axioms']} | {mine['axioms']} | {'yes' if ok else 'no'} |")
+    print(f"\napf has as few variables, values and operators as FD's translator, or fewer, on {fewer} "
+          f"of {total} domains")
 
 
 def summarize(path):

@@ -75,8 +75,10 @@ fn an_impossible_goal_exits_11_after_exhausting_the_space() {
         output.contains("reachable state space was exhausted"),
         "{output}"
     );
-    // 3 blocks: 22 states, all of them expanded.
-    assert!(output.contains("expanded 22,"), "{output}");
+    // `(on a a)` needs `(stack a a)`, whose preconditions `(holding a)` and `(clear a)` are
+    // mutex (invariant synthesis): no operator is left, the one state is the whole space.
+    assert!(output.contains("0 operators"), "{output}");
+    assert!(output.contains("expanded 1,"), "{output}");
 }
 
 #[test]

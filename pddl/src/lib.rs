@@ -50,6 +50,7 @@ pub mod print;
 pub mod requirement;
 pub mod search;
 pub mod task;
+pub mod translate;
 pub mod validate;
 
 pub use ast::{Domain, PddlFile, Problem};

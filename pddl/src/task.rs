@@ -172,6 +172,9 @@ pub struct Task {
     /// The axioms deriving the derived facts (empty for most tasks); set with
     /// [`Task::set_axioms`].
     pub axioms: Vec<Axiom>,
+    /// Mutex groups: sets of facts of which at most one holds in any reachable state (from
+    /// invariant synthesis when grounded; may be empty). Each sorted.
+    pub mutex_groups: Vec<Vec<FactId>>,
     /// The axioms' layers and index, rebuilt by [`Task::normalize`].
     #[serde(skip)]
     pub(crate) evaluator: AxiomEvaluator,
@@ -194,6 +197,7 @@ impl Task {
             negative_goal: Vec::new(),
             unit_cost,
             axioms: Vec::new(),
+            mutex_groups: Vec::new(),
             evaluator: AxiomEvaluator::default(),
         };
         task.normalize()?;
@@ -251,6 +255,9 @@ impl Task {
                 check(&mut effect.add, &context)?;
                 check(&mut effect.delete, &context)?;
             }
+        }
+        for group in &mut self.mutex_groups {
+            check(group, &|| "a mutex group".into())?;
         }
         for axiom in &mut self.axioms {
             check(&mut axiom.condition, &|| "an axiom".into())?;

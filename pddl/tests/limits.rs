@@ -40,14 +40,18 @@ fn assert_stops_in_grounding(clock: Clock, limit: Duration) {
     };
     let start = Instant::now();
     let solution = solve(&domain, &problem, &options).expect("nothing but time goes wrong");
-    let elapsed = start.elapsed();
+    // Measured by the limit's own clock: on a busy machine CPU time runs slower than the wall.
+    let used = match clock {
+        Clock::Wall => start.elapsed(),
+        Clock::Cpu => apf_pddl::deadline::process_cpu_time().expect("unix has a CPU clock"),
+    };
     assert_eq!(solution.outcome, Outcome::OutOfTime);
     assert_eq!(solution.outcome.exit_code(), 23);
     // Stopped while grounding: no task was built.
     assert_eq!(solution.ground.operators, 0);
     assert!(
-        elapsed < limit + Duration::from_millis(500),
-        "{clock} limit {limit:?} stopped after {elapsed:?}"
+        used < limit + Duration::from_millis(500),
+        "{clock} limit {limit:?} stopped at {used:?}"
     );
 }
 

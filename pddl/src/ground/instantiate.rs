@@ -146,6 +146,37 @@ pub(crate) fn build(
     if let Err(error) = task.set_axioms(axioms) {
         return Err(super::task_error(&task, error));
     }
+    // Mutex groups over the task's facts (static atoms were folded away).
+    task.mutex_groups = reachable
+        .groups
+        .iter()
+        .map(|group| {
+            let mut facts: Vec<FactId> = group
+                .iter()
+                .filter_map(|a| fact_ids.get(a).copied())
+                .collect();
+            facts.sort_unstable();
+            facts
+        })
+        .filter(|facts| facts.len() >= 2)
+        .collect();
+    // An operator whose precondition needs two facts of one mutex group can never apply
+    // (Fast Downward's translator drops it too): blocks' `(stack a a)` needs `(holding a)` and
+    // `(clear a)`.
+    let mut group_of: HashMap<FactId, Vec<u32>> = HashMap::default();
+    for (index, group) in task.mutex_groups.iter().enumerate() {
+        for &fact in group {
+            group_of.entry(fact).or_default().push(index as u32);
+        }
+    }
+    task.operators.retain(|op| {
+        let mut hit = HashSet::default();
+        op.precondition.iter().all(|fact| {
+            group_of
+                .get(fact)
+                .is_none_or(|groups| groups.iter().all(|&g| hit.insert(g)))
+        })
+    });
     // An operator that only re-adds facts its precondition already requires changes nothing:
     // logistics' truck driven from a place to itself. Search would only generate self-loops.
     task.operators.retain(|op| {
@@ -162,6 +193,7 @@ pub(crate) fn build(
         facts: task.facts.len(),
         operators: task.operators.len(),
         axioms: task.axioms.len(),
+        ..GroundStats::default()
     };
 
     Ok(Grounded {

@@ -5,8 +5,10 @@
 //! Datalog-style fixpoint over the relaxed task (deletes and negative conditions ignored), which
 //! facts can ever become true and which schema bindings can ever apply; no parameter tuple is
 //! enumerated blindly. `instantiate.rs` builds the ground operators of those bindings only, with
-//! static facts (predicates no action changes) folded away, and numbers the facts. Last,
-//! `relevance.rs` drops what cannot matter for the goal.
+//! static facts (predicates no action changes) folded away, and numbers the facts. Between the
+//! two, invariant synthesis ([`crate::translate`]) finds mutex groups, and operators whose
+//! preconditions are mutex are dropped. Last, `relevance.rs` drops what cannot matter for the
+//! goal.
 //!
 //! ```
 //! use apf_pddl::{ground::ground, parse_domain, parse_problem};
@@ -23,9 +25,9 @@
 //! ```
 
 mod instantiate;
-mod normalize;
+pub(crate) mod normalize;
 mod objects;
-mod reachability;
+pub(crate) mod reachability;
 mod relevance;
 
 use crate::ast::{Domain, Problem};
@@ -75,6 +77,12 @@ pub struct GroundStats {
     pub operators: usize,
     /// Ground axioms (rules of derived predicates).
     pub axioms: usize,
+    /// Mutex groups from invariant synthesis.
+    pub mutex_groups: usize,
+    /// Finite-domain variables the mutex groups give ([`FiniteDomain`](crate::translate::FiniteDomain)).
+    pub variables: usize,
+    /// Their values together, "none of those" included: Fast Downward's "facts".
+    pub values: usize,
 }
 
 /// A grounded task and its sizes.
@@ -130,7 +138,24 @@ pub fn ground_with(
         schemas.push(normalizer.axiom(rule)?);
     }
     schemas.push(normalizer.goal(&problem.goal, predicates[GOAL_PREDICATE])?);
-    let reachable = reachability::explore(&schemas, &universe, problem, &predicates, &poll)?;
+    let mut reachable = reachability::explore(&schemas, &universe, problem, &predicates, &poll)?;
+    // Invariant synthesis over the lifted schemas; its instances among the reachable atoms
+    // become the task's mutex groups.
+    let mut arity = vec![0usize; predicate_names.len()];
+    for predicate in &domain.predicates {
+        if let Some(&id) = predicates.get(predicate.name.as_str()) {
+            arity[id as usize] = predicate.parameters.len();
+        }
+    }
+    let fluent = schemas
+        .iter()
+        .filter(|schema| !schema.axiom && !schema.artificial)
+        .flat_map(|schema| schema.effects.iter().map(|effect| effect.atom.predicate))
+        .collect();
+    let invariants = crate::translate::invariants::synthesize(&schemas, &arity, &fluent);
+    poll.tick()?;
+    reachable.groups =
+        crate::translate::mutex_groups(&invariants, &reachable.atoms, &reachable.initial);
     let mut grounded = instantiate::build(
         &schemas,
         &universe,
@@ -147,6 +172,10 @@ pub fn ground_with(
     grounded.stats.facts = grounded.task.facts.len();
     grounded.stats.operators = grounded.task.operators.len();
     grounded.stats.axioms = grounded.task.axioms.len();
+    grounded.stats.mutex_groups = grounded.task.mutex_groups.len();
+    let finite_domain = crate::translate::FiniteDomain::new(&grounded.task);
+    grounded.stats.variables = finite_domain.variables.len();
+    grounded.stats.values = finite_domain.values();
     Ok(grounded)
 }
 

@@ -26,6 +26,8 @@ pub(crate) struct Reachable {
     pub initial: HashSet<GroundAtom>,
     /// Per schema, its reachable parameter bindings (objects in parameter order), in order found.
     pub bindings: Vec<Vec<Box<[ObjectId]>>>,
+    /// Mutex groups among the atoms, filled in by invariant synthesis after the fixpoint.
+    pub groups: Vec<Vec<GroundAtom>>,
 }
 
 struct Explorer<'a> {
@@ -137,6 +139,7 @@ pub(crate) fn explore<'a>(
         atoms: explorer.atoms,
         initial,
         bindings: explorer.bindings,
+        groups: Vec::new(),
     })
 }
 

@@ -100,6 +100,12 @@ pub(crate) fn prune(task: &mut Task) -> Result<(), TaskError> {
             head: renumbered[axiom.head.index()].unwrap_or(axiom.head),
         })
         .collect();
+    task.mutex_groups = task
+        .mutex_groups
+        .iter()
+        .map(|group| map(group))
+        .filter(|group| group.len() >= 2)
+        .collect();
     task.initial = map(&task.initial);
     task.goal = map(&task.goal);
     task.negative_goal = map(&task.negative_goal);
