@@ -175,6 +175,10 @@ pub struct Task {
     /// Mutex groups: sets of facts of which at most one holds in any reachable state (from
     /// invariant synthesis when grounded; may be empty). Each sorted.
     pub mutex_groups: Vec<Vec<FactId>>,
+    /// Complement facts: `(f, not_f)` where `not_f` holds exactly when `f` does not, kept so by
+    /// every operator (grounding adds them for facts conditions need false; see
+    /// [`crate::translate`]).
+    pub negations: Vec<(FactId, FactId)>,
     /// The axioms' layers and index, rebuilt by [`Task::normalize`].
     #[serde(skip)]
     pub(crate) evaluator: AxiomEvaluator,
@@ -198,6 +202,7 @@ impl Task {
             unit_cost,
             axioms: Vec::new(),
             mutex_groups: Vec::new(),
+            negations: Vec::new(),
             evaluator: AxiomEvaluator::default(),
         };
         task.normalize()?;
@@ -255,6 +260,9 @@ impl Task {
                 check(&mut effect.add, &context)?;
                 check(&mut effect.delete, &context)?;
             }
+        }
+        for &(fact, complement) in &self.negations {
+            check(&mut vec![fact, complement], &|| "a complement pair".into())?;
         }
         for group in &mut self.mutex_groups {
             check(group, &|| "a mutex group".into())?;

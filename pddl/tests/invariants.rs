@@ -129,7 +129,8 @@ fn depot_groups_are_fast_downwards() {
 }
 
 /// Soundness on every benchmark domain: in the first 20,000 states breadth-first search
-/// reaches from each domain's first problem, no mutex group has two facts true.
+/// reaches from each domain's first problem, no mutex group has two facts true and every
+/// complement fact `(not f)` holds exactly when `f` does not.
 #[test]
 fn no_reached_state_has_two_facts_of_a_group() {
     let Some(dir) = common::benchmarks_dir() else {
@@ -171,6 +172,15 @@ fn no_reached_state_has_two_facts_of_a_group() {
                     problem_path.display()
                 );
             }
+            for &(fact, complement) in &task.negations {
+                assert_ne!(
+                    apf_pddl::task::holds(&state, fact),
+                    apf_pddl::task::holds(&state, complement),
+                    "{}: {} and its complement disagree",
+                    problem_path.display(),
+                    task.facts[fact.index()]
+                );
+            }
             for op in &task.operators {
                 if seen.len() >= 20_000 {
                     break;
@@ -186,4 +196,33 @@ fn no_reached_state_has_two_facts_of_a_group() {
         checked += 1;
     }
     assert!(checked >= 16, "only {checked} domains checked");
+}
+
+/// Negative preconditions the relaxation sees: schedule's `(not (busy ?m))` and friends become
+/// complement facts, and lazy GBFS with h_FF solves probschedule-10-0 in a few dozen
+/// expansions (without them it expanded over a million states in 20 s without a plan; FD: 70).
+#[test]
+fn schedule_with_complement_facts_is_solved_in_few_expansions() {
+    let Some(dir) = common::benchmarks_dir() else {
+        return;
+    };
+    let read = |file: &str| std::fs::read_to_string(dir.join(file)).expect("readable");
+    let domain = parse_domain(&read("schedule/domain.pddl")).expect("parses");
+    let problem = parse_problem(&read("schedule/probschedule-10-0.pddl")).expect("parses");
+    let options = apf_pddl::planner::Options {
+        search: apf_pddl::search::SearchKind::LazyGbfs,
+        heuristic: Some(apf_pddl::heuristics::HeuristicKind::Ff),
+        time_limit: Some(std::time::Duration::from_secs(20)),
+        ..Default::default()
+    };
+    let solution = apf_pddl::planner::solve(&domain, &problem, &options).expect("grounds");
+    assert_eq!(solution.outcome, apf_pddl::search::Outcome::Solved);
+    assert!(!solution.task.negations.is_empty());
+    assert!(
+        solution.statistics.expanded < 1000,
+        "{} expansions",
+        solution.statistics.expanded
+    );
+    let verdict = apf_pddl::validate::validate(&domain, &problem, &solution.plan);
+    assert!(verdict.is_valid(), "{verdict}");
 }

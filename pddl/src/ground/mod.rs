@@ -169,6 +169,9 @@ pub fn ground_with(
     if let Err(error) = relevance::prune(&mut grounded.task) {
         return Err(task_error(&grounded.task, error));
     }
+    if let Err(error) = crate::translate::negation::compile(&mut grounded.task) {
+        return Err(task_error(&grounded.task, error));
+    }
     grounded.stats.facts = grounded.task.facts.len();
     grounded.stats.operators = grounded.task.operators.len();
     grounded.stats.axioms = grounded.task.axioms.len();

@@ -4,10 +4,13 @@
 //!
 //! Grounding ([`crate::ground`]) runs the synthesis, stores the groups in
 //! [`Task::mutex_groups`](crate::task::Task::mutex_groups) and drops every operator whose
-//! precondition needs two facts of one group: it can never apply. The STRIPS facts stay the
-//! task's state; the finite-domain view is for reports and for heuristics that want variables.
+//! precondition needs two facts of one group: it can never apply. It then gives negative
+//! conditions a positive encoding the delete relaxation sees ([`negation`](self::negation)):
+//! complement facts `(not f)`. The STRIPS facts stay the task's state; the finite-domain view is
+//! for reports and for heuristics that want variables.
 
 pub(crate) mod invariants;
+pub(crate) mod negation;
 
 use crate::ground::reachability::GroundAtom;
 use crate::task::{FactId, Task};
@@ -98,7 +101,8 @@ impl Variable {
 pub struct FiniteDomain {
     /// The variables.
     pub variables: Vec<Variable>,
-    /// Each fact's variable and value.
+    /// Each fact's variable and value; `(u32::MAX, u32::MAX)` for a complement `(not f)`,
+    /// which stands for the values of f's variable other than f.
     pub value_of: Vec<(u32, u32)>,
 }
 
@@ -121,6 +125,12 @@ impl FiniteDomain {
     pub fn new(task: &Task) -> Self {
         let facts = task.facts.len();
         let mut covered = vec![false; facts];
+        // A complement `(not f)` is a value of f's variable ("f is false"), no variable itself.
+        let mut complement = vec![false; facts];
+        for &(_, not_fact) in &task.negations {
+            complement[not_fact.index()] = true;
+            covered[not_fact.index()] = true;
+        }
         let mut groups: Vec<&Vec<FactId>> = task.mutex_groups.iter().collect();
         let mut variables = Vec::new();
         loop {
@@ -157,7 +167,7 @@ impl FiniteDomain {
                 });
             }
         }
-        let mut value_of = vec![(0, 0); facts];
+        let mut value_of = vec![(u32::MAX, u32::MAX); facts];
         for (variable, v) in variables.iter().enumerate() {
             for (value, fact) in v.facts.iter().enumerate() {
                 value_of[fact.index()] = (variable as u32, value as u32);
@@ -165,9 +175,13 @@ impl FiniteDomain {
         }
         // A variable can lose all its values where an operator deletes one of its facts and
         // adds none, or an effect under a condition touches it, or none holds initially.
+        let variable_of = |fact: &FactId| {
+            let variable = value_of[fact.index()].0;
+            (!complement[fact.index()]).then_some(variable as usize)
+        };
         let mut initially = vec![0usize; variables.len()];
-        for fact in &task.initial {
-            initially[value_of[fact.index()].0 as usize] += 1;
+        for variable in task.initial.iter().filter_map(variable_of) {
+            initially[variable] += 1;
         }
         let mut open = vec![false; variables.len()];
         for (variable, &count) in initially.iter().enumerate() {
@@ -176,16 +190,20 @@ impl FiniteDomain {
         let mut added = Vec::new();
         for op in &task.operators {
             added.clear();
-            added.extend(op.add.iter().map(|f| value_of[f.index()].0));
-            for fact in &op.delete {
-                let variable = value_of[fact.index()].0;
+            added.extend(op.add.iter().filter_map(variable_of));
+            for variable in op.delete.iter().filter_map(variable_of) {
                 if !added.contains(&variable) {
-                    open[variable as usize] = true;
+                    open[variable] = true;
                 }
             }
             for effect in &op.conditional {
-                for fact in effect.add.iter().chain(&effect.delete) {
-                    open[value_of[fact.index()].0 as usize] = true;
+                for variable in effect
+                    .add
+                    .iter()
+                    .chain(&effect.delete)
+                    .filter_map(variable_of)
+                {
+                    open[variable] = true;
                 }
             }
         }
