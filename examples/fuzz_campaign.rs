@@ -37,6 +37,7 @@ struct Tally {
     max_output: usize,
     slowest: Duration,
     slowest_seed: u64,
+    slowest_detail: String,
     reached: std::collections::BTreeMap<&'static str, u64>,
     binary_runs: u64,
     binary_failures: u64,
@@ -69,6 +70,7 @@ impl Tally {
                 if outcome.elapsed > self.slowest {
                     self.slowest = outcome.elapsed;
                     self.slowest_seed = seed;
+                    self.slowest_detail = outcome.detail;
                 }
             }
         }
@@ -76,7 +78,7 @@ impl Tally {
 
     fn summary(&self, kind: &str) -> String {
         format!(
-            "{kind}: {} cases, {} panics, {} hangs (> {} s), {} floods (> 1 MB); max output {} bytes (stderr and stdout); slowest {:.3} s (seed {}); reached {:?}{}",
+            "{kind}: {} cases, {} panics, {} hangs (> {} s), {} floods (> 1 MB); max output {} bytes (stderr and stdout); slowest {:.3} s (seed {}, {}); reached {:?}{}",
             self.cases,
             self.panics,
             self.hangs,
@@ -85,6 +87,7 @@ impl Tally {
             self.max_output,
             self.slowest.as_secs_f64(),
             self.slowest_seed,
+            self.slowest_detail,
             self.reached,
             if self.binary_runs > 0 {
                 format!(

@@ -370,8 +370,11 @@ pub struct Outcome {
     pub elapsed: Duration,
     /// Bytes the CLI would have written to stderr and stdout (diagnostics, messages, verdict).
     pub output_bytes: usize,
-    /// How far the pipeline went: "domain", "problem", "checked", "plan", "valid", "invalid".
+    /// How far the pipeline went: "domain", "problem", "checked", "plan", "valid", "invalid";
+    /// for perception, "read" or "refused".
     pub reached: &'static str,
+    /// What the case was, in a few words, with the start of its error message if it had one.
+    pub detail: String,
 }
 
 /// The diagnostics as `apf check` prints them: the first 50 rendered, then one counting line.
@@ -413,6 +416,7 @@ pub fn pddl_case(corpus: &Corpus, seed: u64) -> Outcome {
     let start = Instant::now();
     let mut outcome = Outcome {
         reached: "domain",
+        detail: format!("PDDL, {} bytes", domain.len() + problem.len() + plan.len()),
         ..Outcome::default()
     };
     let (domain_source, domain_file) = source_of("domain.pddl", domain);
@@ -492,6 +496,7 @@ pub fn pddl_inputs(corpus: &Corpus, seed: u64) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
 pub fn perception_case(corpus: &Corpus, seed: u64) -> Outcome {
     let mut rng = Rng::new(seed);
     let start;
+    let kind;
     let message = match rng.below(10) {
         0..=3 => {
             let (yaml, text) = rng.pick(&corpus.cameras);
@@ -499,6 +504,7 @@ pub fn perception_case(corpus: &Corpus, seed: u64) -> Outcome {
             let mut text = text.clone();
             mutate(&mut rng, &mut text, other, CONFIG_TOKENS);
             let text = String::from_utf8_lossy(&text);
+            kind = if *yaml { "camera YAML" } else { "camera TOML" };
             start = Instant::now();
             if *yaml {
                 apf::sensor::Camera::intrinsics_from_ros_yaml(&text, "camera.yaml")
@@ -515,6 +521,7 @@ pub fn perception_case(corpus: &Corpus, seed: u64) -> Outcome {
             let mut text = text.clone();
             mutate(&mut rng, &mut text, &corpus.cameras[0].1, CONFIG_TOKENS);
             let text = String::from_utf8_lossy(&text);
+            kind = "geometry TOML";
             start = Instant::now();
             apf::geometry::GeometryDb::from_toml(&text, "geometry.toml", folder)
                 .err()
@@ -533,6 +540,7 @@ pub fn perception_case(corpus: &Corpus, seed: u64) -> Outcome {
             let path = corpus
                 .scratch
                 .join(format!("case-{}.png", std::process::id()));
+            kind = "depth PNG";
             start = Instant::now();
             match std::fs::write(&path, &png) {
                 Ok(()) => {
@@ -548,6 +556,10 @@ pub fn perception_case(corpus: &Corpus, seed: u64) -> Outcome {
         elapsed: start.elapsed(),
         output_bytes: message.as_deref().map_or(0, message_bytes),
         reached: if message.is_some() { "refused" } else { "read" },
+        detail: format!(
+            "{kind}: {}",
+            shorten(message.as_deref().unwrap_or("read"), 120)
+        ),
     }
 }
 

@@ -339,39 +339,22 @@ impl Intrinsics {
 /// deeper file is refused before it is parsed.
 const MAX_YAML_DEPTH: usize = 64;
 
-/// The deepest nesting of YAML flow collections (`[`, `{`) in `text`, outside quoted scalars and
-/// comments; one linear scan.
+/// The deepest nesting of `[` and `{` in `text`, quoted or commented out or not; one linear scan.
+///
+/// Counting brackets in quotes and comments too may refuse a file whose strings hold more than 64
+/// unclosed brackets, which no camera file does; telling quotes apart here would let a stray quote
+/// hide the nesting from the check (the fuzz campaign found `image_"height` hiding 60,000 `[`).
 fn yaml_flow_depth(text: &str) -> usize {
     let (mut depth, mut deepest) = (0usize, 0usize);
-    let mut quote: Option<char> = None;
-    let mut previous = ' ';
-    let mut chars = text.chars();
-    while let Some(c) = chars.next() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            Some('"') if c == '\\' => {
-                chars.next();
+    for byte in text.bytes() {
+        match byte {
+            b'[' | b'{' => {
+                depth += 1;
+                deepest = deepest.max(depth);
             }
-            Some(_) => {}
-            None => match c {
-                '"' | '\'' => quote = Some(c),
-                '#' if previous.is_whitespace() => {
-                    // A comment runs to the end of the line.
-                    for c in chars.by_ref() {
-                        if c == '\n' {
-                            break;
-                        }
-                    }
-                }
-                '[' | '{' => {
-                    depth += 1;
-                    deepest = deepest.max(depth);
-                }
-                ']' | '}' => depth = depth.saturating_sub(1),
-                _ => {}
-            },
+            b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
         }
-        previous = c;
     }
     deepest
 }
@@ -469,8 +452,9 @@ mod tests {
         let error = Camera::intrinsics_from_ros_yaml(&text, "deep.yaml").unwrap_err();
         assert!(error.to_string().contains("nested 50000 deep"), "{error}");
         assert!(start.elapsed().as_secs_f64() < 1.0);
-        // Brackets inside quotes and comments do not count.
-        assert_eq!(yaml_flow_depth("a: '[[[['\nb: \"{{\" # [[[[\nc: [[1]]"), 2);
+        assert_eq!(yaml_flow_depth("a: '[x]'\nb: {c: [[1]]} # [y]\n"), 3);
+        let hidden = format!("image_\"height: 480\ndata: [1, {}", "[".repeat(70_000));
+        assert_eq!(yaml_flow_depth(&hidden), 70_001);
     }
 
     #[test]
