@@ -258,16 +258,23 @@ mod tests {
     }
 
     #[test]
-    fn cpu_time_grows_with_work_and_stays_below_wall_time_plus_slack() {
+    fn cpu_time_grows_with_work() {
+        // Busy until 20 ms of CPU time are used: on a loaded machine that takes longer than
+        // 20 ms of wall time, so the loop is bounded by CPU time, not by the wall clock.
         let before = process_cpu_time().expect("unix has a CPU clock");
         let wall = Instant::now();
         let mut x = 0u64;
-        while wall.elapsed() < Duration::from_millis(50) {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+        while process_cpu_time().expect("unix has a CPU clock") - before < Duration::from_millis(20)
+        {
+            assert!(
+                wall.elapsed() < Duration::from_secs(30),
+                "CPU time does not grow"
+            );
+            for _ in 0..10_000 {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+            }
         }
         std::hint::black_box(x);
-        let used = process_cpu_time().expect("unix has a CPU clock") - before;
-        assert!(used >= Duration::from_millis(20), "busy loop used {used:?}");
     }
 
     #[test]
