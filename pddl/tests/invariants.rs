@@ -78,12 +78,6 @@ fn check(domain_folder: &str, data: &str, fd_sizes: (usize, usize, usize)) {
         "{}: operators",
         record.problem
     );
-    if domain_folder == "depot" {
-        // apf chooses more, smaller variables here than FD (20 with 60 values against 14 with
-        // 48): every FD group lies within one of apf's, but FD's variable choice differs.
-        assert!(sas.variables.len() <= 20 && sas.values() <= 60);
-        return;
-    }
     assert_eq!(
         (sas.variables.len(), sas.values()),
         (variables, values),

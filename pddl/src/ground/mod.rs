@@ -7,8 +7,8 @@
 //! enumerated blindly. `instantiate.rs` builds the ground operators of those bindings only, with
 //! static facts (predicates no action changes) folded away, and numbers the facts. Between the
 //! two, invariant synthesis ([`crate::translate`]) finds mutex groups, and operators whose
-//! preconditions are mutex are dropped. Last, `relevance.rs` drops what cannot matter for the
-//! goal.
+//! preconditions are mutex are dropped. Then `constants.rs` folds the facts no operator changes
+//! out of every condition, and last `relevance.rs` drops what cannot matter for the goal.
 //!
 //! ```
 //! use apf_pddl::{ground::ground, parse_domain, parse_problem};
@@ -24,6 +24,7 @@
 //! assert_eq!(grounded.task.operators.len(), 2);
 //! ```
 
+mod constants;
 mod instantiate;
 pub(crate) mod normalize;
 mod objects;
@@ -166,6 +167,7 @@ pub fn ground_with(
         &poll,
     )?;
     deadline.check()?;
+    constants::fold(&mut grounded.task);
     if let Err(error) = relevance::prune(&mut grounded.task) {
         return Err(task_error(&grounded.task, error));
     }
