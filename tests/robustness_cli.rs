@@ -229,6 +229,36 @@ fn plan_to_a_full_disk_ends_with_one_line_and_exit_74() {
 
 #[cfg(target_os = "linux")]
 #[test]
+fn estimate_to_a_full_disk_ends_with_exit_74() {
+    let depth = temp("full-disk-observed.png");
+    let run = apf(&[
+        "render",
+        "problems/two-blocks-stacked.pddl",
+        "--out",
+        s(&depth),
+    ]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let run = apf_within(
+        &[
+            "estimate",
+            "--depth",
+            s(&depth),
+            "--objects",
+            "block1,block2",
+        ],
+        Some(dev_full()),
+        Duration::from_secs(60),
+    );
+    assert_eq!(run.code, Some(74), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("cannot write to stdout"),
+        "{}",
+        run.stderr
+    );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
 fn scene_json_to_a_full_disk_ends_with_exit_74() {
     let run = apf_within(
         &["scene", "problems/two-blocks-stacked.pddl", "--json"],

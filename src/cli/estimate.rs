@@ -2,6 +2,7 @@
 //! image; the MAP state as PDDL axioms, with a report.
 
 use super::exit;
+use super::output::{errln, out, outln};
 use apf::filter::{
     FactoredBelief, FilterConfig, Fit, Initialization, KnownObject, LikelihoodModel, Model,
 };
@@ -86,12 +87,14 @@ enum Model_ {
 }
 
 fn input_error(message: impl std::fmt::Display) -> u8 {
-    eprintln!("error: {message}");
+    errln!("error: {message}");
     exit::INPUT_ERROR
 }
 
-/// Runs the subcommand: 0 estimated (converged or not: the summary and JSON say which), 31 bad
-/// input (no objects, unknown geometry, an unreadable or wrong-sized image, no valid pixel).
+/// Runs the subcommand: 0 estimated with a good fit (converged or not: the summary and JSON say
+/// which), 1 the best estimate does not explain the image, 31 bad input (no objects, unknown
+/// geometry, an unreadable or wrong-sized image, no valid pixel), 74 the report or stdout
+/// could not be written.
 pub fn run(request: &Request) -> u8 {
     let database = match &request.geometry {
         Some(path) => match GeometryDb::load(path) {
@@ -202,7 +205,7 @@ pub fn run(request: &Request) -> u8 {
         goal,
     };
 
-    println!(
+    outln!(
         "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignments tried, {:.2} s)",
         estimate.map_probability(),
         if estimate.converged { "converged" } else { "NOT converged" },
@@ -212,9 +215,9 @@ pub fn run(request: &Request) -> u8 {
         belief.history().len().saturating_sub(1).max(1),
         seconds
     );
-    println!("{}", fit_line(&estimate.fit, request.downsample));
-    print!("{}", scene_tree(&scene, &database));
-    println!("world positions (mm, centre of the base) ± spread:");
+    outln!("{}", fit_line(&estimate.fit, request.downsample));
+    out!("{}", scene_tree(&scene, &database));
+    outln!("world positions (mm, centre of the base) ± spread:");
     for object in estimate.objects.iter().filter(|o| {
         matches!(
             o.relation,
@@ -222,7 +225,7 @@ pub fn run(request: &Request) -> u8 {
         )
     }) {
         let [x, y, z] = object.world.map(|c| c * 1000.0);
-        println!(
+        outln!(
             "  {:<12} ({x:7.1} {y:7.1} {z:7.1}) ± {:.1}",
             object.name,
             object.spread * 1000.0
@@ -230,23 +233,24 @@ pub fn run(request: &Request) -> u8 {
     }
     let runners: Vec<_> = estimate.posterior.iter().skip(1).take(4).collect();
     if !runners.is_empty() {
-        println!("runner-up hypotheses:");
+        outln!("runner-up hypotheses:");
         for graph in runners {
-            println!("  {:.4}  {}", graph.probability, graph.class);
+            outln!("  {:.4}  {}", graph.probability, graph.class);
         }
     }
     let invalid = violations(&scene.graph, &database, &config.validity);
     for violation in &invalid {
-        eprintln!("warning: the MAP state is not physically valid: {violation}");
+        errln!("warning: the MAP state is not physically valid: {violation}");
     }
     if let Some(dir) = &request.out {
         if let Err(message) = write_report(dir, &belief, &scene, &database, &estimate, seconds) {
-            return input_error(message);
+            errln!("error: {message}");
+            return exit::OUTPUT_ERROR;
         }
-        println!("report: {}", dir.display());
+        outln!("report: {}", dir.display());
     }
     if !estimate.fit.good {
-        eprintln!(
+        errln!(
             "error: the best estimate does not explain the image ({}); name the objects that are there, or check the camera and the depth units",
             fit_line(&estimate.fit, request.downsample)
         );
