@@ -167,7 +167,7 @@ fn unstratified_axioms_are_refused_by_name() {
 /// Fast Downward's `astar(hmax())` costs for the first instances of the `:derived` benchmark
 /// domains (FD's LM-cut refuses axioms), made by
 /// `fast-downward.py --overall-time-limit 30 DOMAIN PROBLEM --search "astar(hmax())"` with
-/// up-fast-downward 0.5.x; see `data/fd/derived_optimal_costs.jsonl`.
+/// up-fast-downward 1.0.0 from PyPI; see `data/fd/derived_optimal_costs.jsonl`.
 #[derive(serde::Deserialize)]
 struct Record {
     domain: String,
