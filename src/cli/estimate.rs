@@ -198,6 +198,7 @@ pub fn run(request: &Request) -> u8 {
     let seconds = start.elapsed().as_secs_f64();
     let iterations = belief.iterations();
     let graphs = belief.graphs();
+    let tried = belief.history().len().saturating_sub(1).max(1);
     let model = belief.model();
     let scene = Scene {
         name: "estimate".into(),
@@ -206,13 +207,14 @@ pub fn run(request: &Request) -> u8 {
     };
 
     outln!(
-        "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignments tried, {:.2} s)",
+        "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignment{} tried, {:.2} s)",
         estimate.map_probability(),
         if estimate.converged { "converged" } else { "NOT converged" },
         if iterations == 1 { "" } else { "s" },
         belief.groups().len(),
         if belief.groups().len() == 1 { "" } else { "s" },
-        belief.history().len().saturating_sub(1).max(1),
+        tried,
+        if tried == 1 { "" } else { "s" },
         seconds
     );
     outln!("{}", fit_line(&estimate.fit, request.downsample));

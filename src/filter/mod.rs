@@ -4,10 +4,13 @@
 //! plausible scene graph of the known objects, or MCMC samples past a budget), and per graph a
 //! cloud of particles holding each object's 2D pose in its parent's frame. One module per step
 //! of the loop: [`initialize`] (uniform or data-driven), [`predict`] (a robot action),
-//! [`diffuse`] (annealed Gaussian, invalid moves refused), [`likelihood`] (render and score),
-//! [`resample`] (systematic within a graph, particles shared across graphs by posterior with a
-//! floor), [`estimate`] (posterior over graph classes, MAP graph and poses, convergence).
-//! [`Belief`] runs the loop.
+//! [`diffuse`] (annealed Gaussian, invalid moves refused), [`likelihood`] (render and score,
+//! tempered by effective independent pixels), [`resample`] (systematic within a graph,
+//! particles shared across graphs by posterior with a floor), [`estimate`] (posterior over graph
+//! classes, MAP graph and poses, convergence), [`fit`] (how much of the image the MAP explains,
+//! and where it does not). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
+//! the image into [`groups`] of objects that can interact, runs a `Belief` per group and
+//! combines them as a product (`docs/filter.md` says when that is exact).
 
 mod belief;
 pub mod diffuse;
