@@ -201,8 +201,61 @@ impl FactoredBelief {
             }
             break;
         }
+        self.explore_hidden(&mut best);
         self.record(start, &mut progress);
         self.estimate.clone().unwrap_or_else(|| self.combine())
+    }
+
+    /// An object the estimate shows nowhere (wholly hidden) could be hidden in another group as
+    /// well — behind a tall box as much as inside a bowl — and the image cannot tell: every such
+    /// reading enters the explored assignments, so the posterior splits between them instead
+    /// of crediting the one the search happened to find; the best becomes the assignment.
+    fn explore_hidden(&mut self, best: &mut f64) {
+        let Some(estimate) = self.estimate.clone() else {
+            return;
+        };
+        for i in self.hidden_objects(&estimate) {
+            let Slot::Group(from) = self.assignment[i] else {
+                continue;
+            };
+            for to in (0..self.groups.len()).filter(|g| *g != from) {
+                let mut candidate = self.assignment.clone();
+                candidate[i] = Slot::Group(to);
+                let evidence = self.total_evidence(&candidate);
+                if evidence > *best {
+                    *best = evidence;
+                    self.assignment = candidate;
+                }
+            }
+        }
+    }
+
+    /// The objects whose removal from the estimate changes no pixel of its rendering.
+    fn hidden_objects(&self, estimate: &Estimate) -> Vec<usize> {
+        let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
+        let (mut world, mut placements) = (Vec::new(), Vec::new());
+        self.model
+            .world_poses(&estimate.structure, &poses, &mut world);
+        let renderer = &self.model.renderer;
+        let mut workspace = renderer.workspace();
+        self.model.placements(&world, &mut placements);
+        renderer.render(&placements, &mut workspace);
+        let whole = workspace.depth().clone();
+        (0..self.model.objects.len())
+            .filter(|i| world[*i].is_some())
+            .filter(|i| {
+                let mut without = world.clone();
+                without[*i] = None;
+                self.model.placements(&without, &mut placements);
+                renderer.render(&placements, &mut workspace);
+                workspace
+                    .depth()
+                    .data()
+                    .iter()
+                    .zip(whole.data())
+                    .all(|(a, b)| (a - b).abs() < 0.001)
+            })
+            .collect()
     }
 
     /// The current estimate.
