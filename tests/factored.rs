@@ -239,3 +239,59 @@ fn an_object_the_hypothesis_lacks_is_a_poor_fit_and_estimate_exits_1() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_wholly_hidden_optional_object_keeps_both_readings_in_the_factored_belief() {
+    let database = GeometryDb::bundled();
+    let truth = scene(&[
+        (
+            "cereal",
+            "cereal-box",
+            None,
+            Relation::On,
+            Pose2::new(0.0, 0.0, 0.0),
+        ),
+        (
+            "block1",
+            "block-6cm",
+            None,
+            Relation::On,
+            Pose2::new(0.01, 0.12, 0.0),
+        ),
+    ]);
+    for seed in [3, 4] {
+        let (model, config, observation) = setup(&truth, seed);
+        let objects = vec![
+            apf::filter::KnownObject::from_spec("cereal", &database).expect("known"),
+            apf::filter::KnownObject {
+                optional: true,
+                ..apf::filter::KnownObject::from_spec("block1", &database).expect("known")
+            },
+        ];
+        let model = Model::new(
+            objects,
+            model.robots.clone(),
+            &database,
+            "table-top",
+            model.renderer.clone(),
+            config.validity,
+        )
+        .expect("model");
+        let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+        let estimate = belief.run(|_| {});
+        let probability = |class: &str| {
+            estimate
+                .posterior
+                .iter()
+                .find(|g| g.class == class)
+                .map_or(0.0, |g| g.probability)
+        };
+        let hidden = probability("table: block-6cm[]; table: cereal-box[] | absent: ");
+        let absent = probability("table: cereal-box[] | absent: block-6cm");
+        assert!(
+            hidden > 0.05 && absent > 0.05,
+            "seed {seed}: both readings keep real mass: {:?}",
+            estimate.posterior
+        );
+    }
+}

@@ -197,6 +197,13 @@ impl Belief {
             0
         };
         let least = least.max(self.pending.min(self.config.max_iterations));
+        // Several graphs: none is decided before each cloud has had its burn-in to find its own
+        // optimum (a hidden object's cloud needs iterations to find where it can hide).
+        let least = if self.graphs.len() > 1 && self.iteration == 0 {
+            least.max(BURN_IN.min(self.config.max_iterations))
+        } else {
+            least
+        };
         self.pending = 0;
         while done < self.config.max_iterations && (done < least || !self.is_converged()) {
             let stats = self.iterate();
