@@ -517,12 +517,7 @@ impl Belief {
         let Some((structure, particle)) = self.best_particle() else {
             return self.temperature;
         };
-        let (mut world, mut placements) = (Vec::new(), Vec::new());
-        self.model
-            .world_poses(&structure, &particle.poses, &mut world);
-        self.model.placements(&world, &mut placements);
-        let mut workspace = self.model.renderer.workspace();
-        self.model.renderer.render(&placements, &mut workspace);
+        let workspace = self.model.render_poses(&structure, &particle.poses);
         self.likelihood.correlation_factor(&workspace)
     }
 

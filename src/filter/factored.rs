@@ -233,26 +233,21 @@ impl FactoredBelief {
     /// The objects whose removal from the estimate changes no pixel of its rendering.
     fn hidden_objects(&self, estimate: &Estimate) -> Vec<usize> {
         let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
-        let (mut world, mut placements) = (Vec::new(), Vec::new());
+        let mut world = Vec::new();
         self.model
             .world_poses(&estimate.structure, &poses, &mut world);
-        let renderer = &self.model.renderer;
-        let mut workspace = renderer.workspace();
-        self.model.placements(&world, &mut placements);
-        renderer.render(&placements, &mut workspace);
-        let whole = workspace.depth().clone();
+        let whole = self.model.render_world(&world);
         (0..self.model.objects.len())
             .filter(|i| world[*i].is_some())
             .filter(|i| {
                 let mut without = world.clone();
                 without[*i] = None;
-                self.model.placements(&without, &mut placements);
-                renderer.render(&placements, &mut workspace);
-                workspace
+                self.model
+                    .render_world(&without)
                     .depth()
                     .data()
                     .iter()
-                    .zip(whole.data())
+                    .zip(whole.depth().data())
                     .all(|(a, b)| (a - b).abs() < 0.001)
             })
             .collect()
@@ -516,11 +511,7 @@ impl FactoredBelief {
             let local = &evaluated.estimate;
             probability *= local.map_probability();
             converged &= local.settled;
-            let map = |parent: Parent| match parent {
-                Parent::On(p) => Parent::On(members[p]),
-                Parent::In(p) => Parent::In(members[p]),
-                other => other,
-            };
+            let map = |parent: Parent| to_global(parent, members);
             for (k, &global) in members.iter().enumerate() {
                 parents[global] = map(local.structure.parents[k]);
                 let mut object = local.objects[k].clone();
@@ -653,11 +644,7 @@ impl FactoredBelief {
             let local = &self.cache.get(&self.key(g, members))?.estimate;
             within *= local.map_probability();
             for (k, &global) in members.iter().enumerate() {
-                parents[global] = match local.structure.parents[k] {
-                    Parent::On(p) => Parent::On(members[p]),
-                    Parent::In(p) => Parent::In(members[p]),
-                    other => other,
-                };
+                parents[global] = to_global(local.structure.parents[k], members);
             }
         }
         Some((Structure { parents }, within))
@@ -667,6 +654,15 @@ impl FactoredBelief {
 /// A group's runner-up graph: the group's MAP probability, the runner-up's, and the parents
 /// it gives the group's members (global indices).
 type Alternative = (f64, f64, Vec<(usize, Parent)>);
+
+/// A group belief's parent link in the whole model's indices (`members`: the group's objects).
+fn to_global(parent: Parent, members: &[usize]) -> Parent {
+    match parent {
+        Parent::On(p) => Parent::On(members[p]),
+        Parent::In(p) => Parent::In(members[p]),
+        other => other,
+    }
+}
 
 /// Each group's members (global indices, sorted by geometry then index).
 fn members(assignment: &[Slot], groups: usize, model: &Model) -> Vec<Vec<usize>> {

@@ -71,11 +71,7 @@ impl Fit {
         model_sigma: f64,
     ) -> Fit {
         let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
-        let (mut world, mut placements) = (Vec::new(), Vec::new());
-        model.world_poses(&estimate.structure, &poses, &mut world);
-        model.placements(&world, &mut placements);
-        let mut workspace = model.renderer.workspace();
-        model.renderer.render(&placements, &mut workspace);
+        let workspace = model.render_poses(&estimate.structure, &poses);
         Fit::new(
             observed,
             workspace.depth(),

@@ -4,7 +4,7 @@
 use super::hypotheses::{KnownObject, Parent, Structure};
 use super::likelihood::LikelihoodModel;
 use crate::geometry::{collision, Geometry, GeometryDb, Rect2, SupportSurface};
-use crate::render::{MeshId, Placed, Renderer};
+use crate::render::{MeshId, Placed, Renderer, Workspace};
 use crate::scene::placement::{rest_on, support_frame};
 use crate::scene::{Pose2, ValidityOptions};
 use crate::sensor::Camera;
@@ -300,6 +300,22 @@ impl Model {
                 pose: pose.cast::<f32>(),
             })
         }));
+    }
+
+    /// Renders the objects at world poses `world` (absent where `None`) into a fresh workspace.
+    pub fn render_world(&self, world: &[Option<Isometry3<f64>>]) -> Workspace {
+        let mut placements = Vec::new();
+        self.placements(world, &mut placements);
+        let mut workspace = self.renderer.workspace();
+        self.renderer.render(&placements, &mut workspace);
+        workspace
+    }
+
+    /// Renders a structure with its objects at `poses` into a fresh workspace.
+    pub fn render_poses(&self, structure: &Structure, poses: &[Pose2]) -> Workspace {
+        let mut world = Vec::new();
+        self.world_poses(structure, poses, &mut world);
+        self.render_world(&world)
     }
 
     /// Whether a sample may be a scene at all: no two objects interpenetrate, and every placed
