@@ -1,8 +1,9 @@
 //! `apf check FILE...`: parse and check domains and problems, print `ok` or the diagnostics.
 
+use super::error::{code, CliError, CliResult};
 use super::exit;
-use super::input::{load, print_diagnostics, Loaded};
-use super::output::{errln, outln};
+use super::input::{draw_diagnostics, load, Loaded};
+use super::output::{err, errln, outln};
 use apf_pddl::{check_domain, check_problem, Diagnostic, Domain, PddlFile, SourceFile};
 use std::path::{Path, PathBuf};
 
@@ -22,7 +23,7 @@ fn sibling_domain(problem: &Path) -> Option<PathBuf> {
 
 /// Prints each diagnostic; returns how many errors and warnings there were.
 fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) -> (usize, usize) {
-    print_diagnostics(source, diagnostics);
+    err!("{}", draw_diagnostics(source, diagnostics));
     let errors = diagnostics.iter().filter(|d| d.is_error()).count();
     let warnings = diagnostics.len() - errors;
     let plural = |n: usize| if n == 1 { "" } else { "s" };
@@ -45,15 +46,16 @@ fn report(source: &SourceFile, diagnostics: &[Diagnostic], deny_warnings: bool) 
     (errors, warnings)
 }
 
-/// Runs the subcommand; returns the exit code.
-pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
+/// Runs the subcommand: 0 every file clean, 31 any fault (each file's diagnostics are the
+/// command's report, printed as it goes, so a bad file does not hide the next one's).
+pub fn run(files: &[PathBuf], deny_warnings: bool) -> CliResult {
     let mut failed = false;
     let mut loaded = Vec::new();
     for path in files {
         match load(path) {
             Ok(file) => loaded.push(file),
-            Err(message) => {
-                errln!("error: {message}");
+            Err(error) => {
+                errln!("error: {error}");
                 failed = true;
             }
         }
@@ -109,18 +111,18 @@ pub fn run(files: &[PathBuf], deny_warnings: bool) -> u8 {
             report(&file.source, &check_problem(domain, problem), deny_warnings);
         failed |= errors > 0 || (deny_warnings && warnings > 0);
     }
-    if failed {
+    code(if failed {
         exit::INPUT_ERROR
     } else {
         exit::SUCCESS
-    }
+    })
 }
 
 /// Loads the domain beside a problem given without one; it must parse and check clean.
 fn find_sibling_domain(problem: &Path) -> Result<Domain, String> {
     let path = sibling_domain(problem)
         .ok_or("no domain given, and no domain.pddl beside the problem to check it against")?;
-    let file = load(&path)?;
+    let file = load(&path).map_err(|error: CliError| error.to_string())?;
     match file.parsed {
         Ok(PddlFile::Domain(domain)) if !check_domain(&domain).iter().any(Diagnostic::is_error) => {
             Ok(domain)

@@ -1,5 +1,6 @@
 //! Rendering library diagnostics for people, through miette: file:line:col, the source line,
-//! a caret under the fault, and what was expected there.
+//! a caret under the fault, and what was expected there. PDDL diagnostics and scene errors are
+//! drawn alike: both become a [`Fault`] first.
 //!
 //! miette is handed an excerpt, never the whole file: the few lines around the fault, each
 //! longer than [`WINDOW_BYTES`] cut to a window around the spans on it, with `…` where it was cut.
@@ -10,7 +11,8 @@
 //! quote a token of any length; and should miette still fail, the diagnostic is printed as one
 //! plain line.
 
-use apf_pddl::diagnostic::{shorten, MAX_MESSAGE_CHARS};
+use apf_pddl::ast::Span;
+use apf_pddl::diagnostic::{shorten, Related, MAX_MESSAGE_CHARS};
 use apf_pddl::{Diagnostic, Severity, SourceFile};
 use miette::{
     GraphicalReportHandler, GraphicalTheme, LabeledSpan, MietteError, MietteSpanContents,
@@ -86,32 +88,77 @@ struct Label {
     primary: bool,
 }
 
-/// The diagnostic with its spans moved into an excerpt, ready for miette.
-struct Report<'a> {
-    diagnostic: &'a Diagnostic,
+/// A located fault in a file, whatever found it: the PDDL checker or the scene reader.
+pub struct Fault {
+    /// Error or warning.
+    pub severity: Severity,
+    /// What is wrong.
+    pub headline: String,
+    /// The offending text.
+    pub span: Span,
+    /// A short text for under the caret.
+    pub label: String,
+    /// An optional hint on how to fix it.
+    pub help: Option<String>,
+    /// Further places that explain it.
+    pub related: Vec<Related>,
+}
+
+impl From<&Diagnostic> for Fault {
+    fn from(diagnostic: &Diagnostic) -> Self {
+        Fault {
+            severity: diagnostic.severity,
+            headline: diagnostic.kind.to_string(),
+            span: diagnostic.span,
+            label: diagnostic.label.clone(),
+            help: diagnostic.help.clone(),
+            related: diagnostic.related.clone(),
+        }
+    }
+}
+
+impl Fault {
+    /// `path:line:col: severity: headline (label)`, for when miette cannot draw it.
+    fn one_line(&self, source: &SourceFile) -> String {
+        let location = source.location(self.span.start);
+        format!(
+            "{}:{}:{}: {}: {} ({})",
+            source.name,
+            location.line,
+            location.column,
+            self.severity,
+            shorten(&self.headline, MAX_MESSAGE_CHARS),
+            shorten(&self.label, MAX_MESSAGE_CHARS)
+        )
+    }
+}
+
+/// The fault with its spans moved into an excerpt, ready for miette.
+struct Report {
+    severity: Severity,
     headline: String,
     help: Option<String>,
     labels: Vec<(SourceSpan, String, bool)>,
     excerpt: Excerpt,
 }
 
-impl fmt::Debug for Report<'_> {
+impl fmt::Debug for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.headline)
     }
 }
 
-impl fmt::Display for Report<'_> {
+impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.headline)
     }
 }
 
-impl std::error::Error for Report<'_> {}
+impl std::error::Error for Report {}
 
-impl miette::Diagnostic for Report<'_> {
+impl miette::Diagnostic for Report {
     fn severity(&self) -> Option<miette::Severity> {
-        Some(match self.diagnostic.severity {
+        Some(match self.severity {
             Severity::Error => miette::Severity::Error,
             Severity::Warning => miette::Severity::Warning,
         })
@@ -151,7 +198,7 @@ fn floor_boundary(text: &str, index: usize) -> usize {
 
 /// Builds the report: picks the lines, cuts them, moves the spans into the excerpt. Related spans
 /// that do not fit the excerpt are named, with their line, in the help text.
-fn report<'a>(diagnostic: &'a Diagnostic, source: &SourceFile) -> Report<'a> {
+fn report(diagnostic: &Fault, source: &SourceFile) -> Report {
     let text = source.text.as_str();
     // Each span cut to its first line: a span over a thousand lines would show them all.
     let clip = |span: apf_pddl::ast::Span| -> Range<usize> {
@@ -273,8 +320,8 @@ fn report<'a>(diagnostic: &'a Diagnostic, source: &SourceFile) -> Report<'a> {
         });
     }
     Report {
-        diagnostic,
-        headline: shorten(&diagnostic.kind.to_string(), MAX_MESSAGE_CHARS).into_owned(),
+        severity: diagnostic.severity,
+        headline: shorten(&diagnostic.headline, MAX_MESSAGE_CHARS).into_owned(),
         help,
         labels: spans,
         excerpt,
@@ -284,6 +331,11 @@ fn report<'a>(diagnostic: &'a Diagnostic, source: &SourceFile) -> Report<'a> {
 /// The diagnostic as miette draws it: colour on a terminal, plain Unicode otherwise; one plain
 /// line should miette fail.
 pub fn render(diagnostic: &Diagnostic, source: &SourceFile) -> String {
+    render_fault(&Fault::from(diagnostic), source)
+}
+
+/// A fault as miette draws it, as [`render`] does a diagnostic.
+pub fn render_fault(diagnostic: &Fault, source: &SourceFile) -> String {
     let theme = if std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none() {
         GraphicalTheme::unicode()
     } else {
@@ -315,7 +367,6 @@ pub fn more_line(source: &SourceFile, left_out: &[Diagnostic]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use apf_pddl::ast::Span;
     use apf_pddl::DiagnosticKind;
 
     #[test]

@@ -1,10 +1,11 @@
 //! `apf estimate --depth DEPTH.png --objects ...`: the belief over scene graphs from one depth
 //! image; the MAP state as PDDL axioms, with a report.
 
+use super::error::{code, CliError, CliResult};
 use super::exit;
 use super::output::{errln, out, outln};
 use apf::filter::{
-    FactoredBelief, FilterConfig, Fit, Initialization, KnownObject, LikelihoodModel, Model,
+    FactoredBelief, FilterConfig, Fit, Initialization, KnownObject, LikelihoodKind, Model,
 };
 use apf::geometry::GeometryDb;
 use apf::pddl::{parse_problem, print_problem};
@@ -12,7 +13,6 @@ use apf::render::Renderer;
 use apf::report::{convergence_plot, residual_png, scene_dot, scene_tree, SceneReport};
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
 use apf::sensor::DepthImage;
-use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -52,11 +52,11 @@ pub struct Request {
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=64))]
     downsample: u32,
     /// How particles start.
-    #[arg(long, value_enum, default_value_t = Start::DataDriven)]
-    init: Start,
+    #[arg(long, value_enum, default_value_t = Initialization::DataDriven)]
+    init: Initialization,
     /// The measurement model.
-    #[arg(long, value_enum, default_value_t = Model_::Robust)]
-    likelihood: Model_,
+    #[arg(long, value_enum, default_value_t = LikelihoodKind::Robust)]
+    likelihood: LikelihoodKind,
     /// The goal written into estimate.pddl, as a PDDL formula (default: `(and)`).
     #[arg(long, value_name = "FORMULA")]
     goal: Option<String>,
@@ -69,117 +69,56 @@ pub struct Request {
     out: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Start {
-    /// From the observed points above the table.
-    DataDriven,
-    /// Uniform over the table and the parents' tops (the paper's).
-    Uniform,
-}
-
-#[allow(non_camel_case_types)]
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Model_ {
-    /// Gaussian with the Kinect's σ(z), mixed with uniform outliers.
-    Robust,
-    /// The paper's sliding-window sum of squared differences.
-    Ssd,
-}
-
-fn input_error(message: impl std::fmt::Display) -> u8 {
-    errln!("error: {message}");
-    exit::INPUT_ERROR
-}
-
 /// Runs the subcommand: 0 estimated with a good fit (converged or not: the summary and JSON say
 /// which), 1 the best estimate does not explain the image, 31 bad input (no objects, unknown
 /// geometry, an unreadable or wrong-sized image, no valid pixel), 74 the report or stdout
 /// could not be written.
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     let database = match &request.geometry {
-        Some(path) => match GeometryDb::load(path) {
-            Ok(database) => database,
-            Err(error) => return input_error(error),
-        },
+        Some(path) => GeometryDb::load(path).map_err(CliError::input)?,
         None => GeometryDb::bundled(),
     };
-    if request.objects.is_empty() && request.optional.is_empty() && request.held.is_empty() {
-        return input_error("no objects: say what is on the table with --objects NAME,... (e.g. --objects block1,block2,colgate)");
-    }
-    let mut objects = Vec::new();
-    let groups = [
-        (&request.objects, false, false),
-        (&request.optional, true, false),
-        (&request.held, false, true),
-    ];
-    for (specs, optional, held) in groups {
-        for spec in specs.iter().filter(|s| !s.trim().is_empty()) {
-            match KnownObject::from_spec(spec, &database) {
-                Ok(object) => objects.push(KnownObject {
-                    optional,
-                    held_by: held.then(|| request.robot.clone()),
-                    ..object
-                }),
-                Err(message) => return input_error(message),
-            }
-        }
-    }
-    let camera = match super::input::load_camera(request.camera.as_deref()) {
-        Ok(camera) => camera,
-        Err(code) => return code,
-    };
-    let observed = match DepthImage::read_png(&request.depth, &camera) {
-        Ok(image) => image.downsampled(request.downsample),
-        Err(error) => return input_error(error),
-    };
+    let objects = known_objects(request, &database)?;
+    let camera = super::input::load_camera(request.camera.as_deref())?;
+    let observed = DepthImage::read_png(&request.depth, &camera)
+        .map_err(CliError::input)?
+        .downsampled(request.downsample);
     let goal = match &request.goal {
-        Some(text) => match parse_problem(&format!(
-            "(define (problem goal) (:domain tabletop) (:init) (:goal {text}))"
-        )) {
-            Ok(problem) => problem.goal,
-            Err(diagnostic) => {
-                return input_error(format!("--goal is not a PDDL formula: {}", diagnostic.kind))
-            }
-        },
+        Some(text) => {
+            parse_problem(&format!(
+                "(define (problem goal) (:domain tabletop) (:init) (:goal {text}))"
+            ))
+            .map_err(|diagnostic| {
+                CliError::Input(format!("--goal is not a PDDL formula: {}", diagnostic.kind))
+            })?
+            .goal
+        }
         None => apf::pddl::ast::Formula::and(vec![]),
     };
     let working = camera.downsampled(request.downsample);
     let table = "table-top";
-    let renderer = match Renderer::new(working, &database, table) {
-        Ok(renderer) => renderer,
-        Err(error) => return input_error(error),
-    };
+    let renderer = Renderer::new(working, &database, table).map_err(CliError::input)?;
     let config = FilterConfig {
         particles_per_graph: request.particles as usize,
         max_iterations: request.max_iterations,
         seed: request.seed,
         downsample: request.downsample,
-        initialization: match request.init {
-            Start::DataDriven => Initialization::DataDriven,
-            Start::Uniform => Initialization::Uniform,
-        },
-        likelihood: match request.likelihood {
-            Model_::Robust => LikelihoodModel::robust(),
-            Model_::Ssd => LikelihoodModel::sliding_window_ssd(),
-        },
+        initialization: request.init,
+        likelihood: request.likelihood.model(),
         ..FilterConfig::default()
     };
-    let model = match Model::new(
+    let model = Model::new(
         objects,
         vec![request.robot.clone()],
         &database,
         table,
         renderer,
         config.validity,
-    ) {
-        Ok(model) => model,
-        Err(error) => return input_error(error),
-    };
+    )
+    .map_err(CliError::input)?;
     let start = Instant::now();
-    let mut belief = match FactoredBelief::new(model, config.clone(), observed) {
-        Ok(belief) => belief,
-        Err(error) => return input_error(format!("{}: {error}", request.depth.display())),
-    };
+    let mut belief = FactoredBelief::new(model, config.clone(), observed)
+        .map_err(|error| CliError::Input(format!("{}: {error}", request.depth.display())))?;
     let progress = ProgressBar::new_spinner();
     progress.set_style(
         ProgressStyle::with_template("{spinner} assignment step {pos} {msg}")
@@ -245,10 +184,7 @@ pub fn run(request: &Request) -> u8 {
         errln!("warning: the MAP state is not physically valid: {violation}");
     }
     if let Some(dir) = &request.out {
-        if let Err(message) = write_report(dir, &belief, &scene, &database, &estimate, seconds) {
-            errln!("error: {message}");
-            return exit::OUTPUT_ERROR;
-        }
+        write_report(dir, &belief, &scene, &database, &estimate, seconds)?;
         outln!("report: {}", dir.display());
     }
     if !estimate.fit.good {
@@ -256,9 +192,34 @@ pub fn run(request: &Request) -> u8 {
             "error: the best estimate does not explain the image ({}); name the objects that are there, or check the camera and the depth units",
             fit_line(&estimate.fit, request.downsample)
         );
-        return exit::INVALID;
+        return code(exit::INVALID);
     }
-    exit::SUCCESS
+    code(exit::SUCCESS)
+}
+
+/// The objects the request names, each with its geometry, whether it may be absent and who
+/// holds it.
+fn known_objects(request: &Request, database: &GeometryDb) -> Result<Vec<KnownObject>, CliError> {
+    if request.objects.is_empty() && request.optional.is_empty() && request.held.is_empty() {
+        return Err(CliError::Input("no objects: say what is on the table with --objects NAME,... (e.g. --objects block1,block2,colgate)".into()));
+    }
+    let groups = [
+        (&request.objects, false, false),
+        (&request.optional, true, false),
+        (&request.held, false, true),
+    ];
+    let mut objects = Vec::new();
+    for (specs, optional, held) in groups {
+        for spec in specs.iter().filter(|s| !s.trim().is_empty()) {
+            let object = KnownObject::from_spec(spec, database).map_err(CliError::Input)?;
+            objects.push(KnownObject {
+                optional,
+                held_by: held.then(|| request.robot.clone()),
+                ..object
+            });
+        }
+    }
+    Ok(objects)
 }
 
 /// The fit in one line; pixel boxes at the image's own resolution.
@@ -292,11 +253,13 @@ fn write_report(
     database: &GeometryDb,
     estimate: &apf::filter::Estimate,
     seconds: f64,
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::Output(format!("cannot create {}: {e}", dir.display())))?;
     let write = |name: &str, text: String| {
-        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| {
+            CliError::Output(format!("cannot write {}: {e}", dir.join(name).display()))
+        })
     };
     write(
         "estimate.pddl",
@@ -327,21 +290,21 @@ fn write_report(
     });
     write(
         "estimate.json",
-        serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?,
+        serde_json::to_string_pretty(&report).map_err(CliError::output)?,
     )?;
     let observed = belief.observation();
     let rendered = belief.model().renderer.render_scene(&scene.graph, database);
     observed
         .write_preview(&dir.join("observed.png"))
-        .map_err(|e| e.to_string())?;
+        .map_err(CliError::output)?;
     rendered
         .write_preview(&dir.join("map.png"))
-        .map_err(|e| e.to_string())?;
-    residual_png(&dir.join("residual.png"), observed, &rendered).map_err(|e| e.to_string())?;
+        .map_err(CliError::output)?;
+    residual_png(&dir.join("residual.png"), observed, &rendered).map_err(CliError::output)?;
     let history = belief.history();
     let probability: Vec<f64> = history.iter().map(|s| s.map_probability).collect();
     let spread: Vec<f64> = history.iter().map(|s| s.spread * 1000.0).collect();
     convergence_plot(&dir.join("convergence.png"), &probability, &spread)
-        .map_err(|e| e.to_string())?;
+        .map_err(CliError::output)?;
     Ok(())
 }

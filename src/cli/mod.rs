@@ -2,6 +2,7 @@
 
 mod check;
 mod diagnostics;
+mod error;
 mod estimate;
 mod input;
 pub mod memory;
@@ -14,6 +15,8 @@ mod validate;
 mod values;
 
 use clap::{Parser, Subcommand};
+use error::{CliError, CliResult};
+use output::{err, errln, out};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -130,7 +133,20 @@ pub fn run() -> ExitCode {
             });
         }
     };
-    let code = match cli.command {
+    let result = dispatch(cli.command);
+    let code = match result {
+        Ok(code) => code,
+        Err(error) => {
+            report(&error);
+            ExitCode::from(error.exit_code())
+        }
+    };
+    output::flush();
+    code
+}
+
+fn dispatch(command: Command) -> CliResult {
+    match command {
         Command::Check {
             files,
             deny_warnings,
@@ -147,7 +163,15 @@ pub fn run() -> ExitCode {
         Command::Estimate(request) => estimate::run(&request),
         Command::Run(request) => run::run(&request),
         Command::Demo(request) => run::demo(&request),
-    };
-    output::flush();
-    ExitCode::from(code)
+    }
+}
+
+/// Shows an error once: drawn diagnostics as they are, a verdict on stdout, the rest as one
+/// `error:` line on stderr.
+fn report(error: &CliError) {
+    match error {
+        CliError::Diagnostics(drawn) => err!("{drawn}"),
+        CliError::Verdict(text) => out!("{text}"),
+        other => errln!("error: {other}"),
+    }
 }

@@ -1,7 +1,7 @@
 //! `apf plan [DOMAIN] PROBLEM`: ground, search, print an IPC plan (stdout) and statistics
 //! (stderr).
 
-use super::exit;
+use super::error::{code, CliError, CliResult};
 use super::input::load_task;
 use super::output::{errln, out};
 use apf::atomic_write::write_atomic;
@@ -52,7 +52,7 @@ pub struct Request {
 
 /// Runs the subcommand; returns the exit code (Fast Downward's: 0, 11, 12, 22, 23; 31 bad input;
 /// 34 unsupported).
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     let start = Instant::now();
     if let Some(mib) = request.memory_limit {
         super::memory::set_limit(mib);
@@ -69,22 +69,18 @@ pub fn run(request: &Request) -> u8 {
     );
     let (domain_path, problem_path) = match request.files.as_slice() {
         [domain, problem] => (domain.clone(), problem.clone()),
-        [problem] => match find_domain(problem) {
-            Some(domain) => (domain, problem.clone()),
-            None => {
-                errln!(
-                    "error: no domain given, and no domain file beside {} (domain.pddl, ...)",
+        [problem] => {
+            let domain = find_domain(problem).ok_or_else(|| {
+                CliError::Usage(format!(
+                    "no domain given, and no domain file beside {} (domain.pddl, ...)",
                     problem.display()
-                );
-                return exit::USAGE;
-            }
-        },
-        _ => return exit::USAGE,
+                ))
+            })?;
+            (domain, problem.clone())
+        }
+        _ => return Err(CliError::Usage("give [DOMAIN] PROBLEM".into())),
     };
-    let (domain, problem) = match load_task(&domain_path, &problem_path) {
-        Ok(task) => task,
-        Err(code) => return code,
-    };
+    let (domain, problem) = load_task(&domain_path, &problem_path)?;
     let options = Options {
         search: request.search,
         heuristic: request.heuristic,
@@ -112,17 +108,11 @@ pub fn run(request: &Request) -> u8 {
     };
     let planned = solve_with(&domain, &problem, &options, &mut limits);
     drop(watchdog);
-    let solution = match planned {
-        Ok(solution) => solution,
-        Err(error) => {
-            errln!("error: {error}");
-            return match error {
-                PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
-                | PlannerError::Heuristic(_) => exit::UNSUPPORTED,
-                PlannerError::Ground(_) => exit::INPUT_ERROR,
-            };
-        }
-    };
+    let solution = planned.map_err(|error| match error {
+        PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
+        | PlannerError::Heuristic(_) => CliError::Unsupported(error.to_string()),
+        PlannerError::Ground(_) => CliError::Input(error.to_string()),
+    })?;
     let statistics = &solution.statistics;
     errln!(
         "grounding: {} facts, {} operators ({} schemas, {} reachable atoms) in {:.3} s",
@@ -161,10 +151,12 @@ pub fn run(request: &Request) -> u8 {
                 solution.cost
             );
             if let Some(path) = &request.plan_file {
-                if let Err(error) = write_atomic(path, text.as_bytes()) {
-                    errln!("error: {}: cannot write the plan: {error}", path.display());
-                    return exit::OUTPUT_ERROR;
-                }
+                write_atomic(path, text.as_bytes()).map_err(|error| {
+                    CliError::Output(format!(
+                        "{}: cannot write the plan: {error}",
+                        path.display()
+                    ))
+                })?;
             }
         }
         Outcome::Unsolvable => errln!("no plan exists: the reachable state space was exhausted"),
@@ -173,12 +165,9 @@ pub fn run(request: &Request) -> u8 {
         Outcome::OutOfMemory => errln!("memory limit reached"),
     }
     if let Some(path) = &request.stats_json {
-        if let Err(message) = write_stats(path, request, &solution, start) {
-            errln!("error: {message}");
-            return exit::OUTPUT_ERROR;
-        }
+        write_stats(path, request, &solution, start)?;
     }
-    outcome.exit_code()
+    code(outcome.exit_code())
 }
 
 fn write_stats(
@@ -186,7 +175,7 @@ fn write_stats(
     request: &Request,
     solution: &apf_pddl::planner::Solution,
     start: Instant,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let stats = serde_json::json!({
         "search": request.search.name(),
         "heuristic": solution.heuristic.name(),
@@ -202,9 +191,9 @@ fn write_stats(
         "search_statistics": solution.statistics,
         "total_time": start.elapsed().as_secs_f64(),
     });
-    let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&stats).map_err(CliError::output)?;
     write_atomic(path, (text + "\n").as_bytes())
-        .map_err(|error| format!("{}: cannot write: {error}", path.display()))
+        .map_err(|error| CliError::Output(format!("{}: cannot write: {error}", path.display())))
 }
 
 /// The domain file Fast Downward's driver pairs with `problem`, in its order of preference.

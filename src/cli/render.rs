@@ -1,10 +1,11 @@
 //! `apf render SCENE`: the depth image a camera sees of a scene, ideal or through the simulated
 //! Kinect; optionally scored against an observed depth image.
 
+use super::error::{code, CliError, CliResult};
 use super::exit;
 use super::output::{errln, outln};
 use super::scene::{load_scene, Loaded, SceneSource};
-use apf::filter::{Likelihood, LikelihoodModel};
+use apf::filter::{Likelihood, LikelihoodKind};
 use apf::render::Renderer;
 use apf::scene::{violations, ValidityOptions};
 use apf::sensor::{DepthImage, KinectNoise};
@@ -41,8 +42,8 @@ pub struct Request {
     #[arg(long, value_name = "PNG")]
     observed: Option<PathBuf>,
     /// The measurement model for `--observed`.
-    #[arg(long, value_enum, default_value_t = Model::Robust)]
-    likelihood: Model,
+    #[arg(long, value_enum, default_value_t = LikelihoodKind::Robust)]
+    likelihood: LikelihoodKind,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -53,47 +54,28 @@ enum Noise {
     Kinect,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Model {
-    /// Gaussian with the Kinect's σ(z), mixed with uniform outliers.
-    Robust,
-    /// The paper's sliding-window sum of squared differences.
-    Ssd,
-}
-
 /// Runs the subcommand: 0 rendered, 1 the axioms describe no valid scene graph, 2 nothing asked
 /// for, 31 bad input (scene, camera or observed image).
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     if request.out.is_none() && request.preview.is_none() && request.observed.is_none() {
-        errln!("error: nothing to do: give --out, --preview or --observed");
-        return exit::USAGE;
+        return Err(CliError::Usage(
+            "nothing to do: give --out, --preview or --observed".into(),
+        ));
     }
     let Loaded {
         scene, database, ..
-    } = match load_scene(&request.source) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
+    } = load_scene(&request.source)?;
     for violation in violations(&scene.graph, &database, &ValidityOptions::default()) {
         errln!("warning: the scene is not physically valid: {violation}");
     }
-    let camera = match super::input::load_camera(request.camera.as_deref()) {
-        Ok(camera) => camera,
-        Err(code) => return code,
-    };
+    let camera = super::input::load_camera(request.camera.as_deref())?;
     let working = camera.downsampled(request.downsample);
     let table = scene
         .graph
         .geometry_name(scene.graph.table())
         .unwrap_or_default()
         .to_string();
-    let renderer = match Renderer::new(working, &database, &table) {
-        Ok(renderer) => renderer,
-        Err(error) => {
-            errln!("error: {error}");
-            return exit::INPUT_ERROR;
-        }
-    };
+    let renderer = Renderer::new(working, &database, &table).map_err(CliError::input)?;
     let start = Instant::now();
     let ideal = renderer.render_scene(&scene.graph, &database);
     let render_time = start.elapsed();
@@ -108,39 +90,19 @@ pub fn run(request: &Request) -> u8 {
         render_time.as_secs_f64() * 1000.0,
         image.valid_count()
     );
-    let written = [(&request.out, false), (&request.preview, true)];
-    for (path, preview) in written {
-        let Some(path) = path else { continue };
-        let result = if preview {
-            image.write_preview(path)
-        } else {
-            image.write_png(path)
-        };
-        if let Err(error) = result {
-            errln!("error: {error}");
-            return exit::INPUT_ERROR;
-        }
+    if let Some(path) = &request.out {
+        image.write_png(path).map_err(CliError::output)?;
+    }
+    if let Some(path) = &request.preview {
+        image.write_preview(path).map_err(CliError::output)?;
     }
     if let Some(path) = &request.observed {
-        let observed = match DepthImage::read_png(path, &camera) {
-            Ok(observed) => observed.downsampled(request.downsample),
-            Err(error) => {
-                errln!("error: {error}");
-                return exit::INPUT_ERROR;
-            }
-        };
-        let model = match request.likelihood {
-            Model::Robust => LikelihoodModel::robust(),
-            Model::Ssd => LikelihoodModel::sliding_window_ssd(),
-        };
-        let likelihood = match Likelihood::new(model, observed, &renderer) {
-            Ok(likelihood) => likelihood,
-            Err(error) => {
-                errln!("error: {}: {error}", path.display());
-                return exit::INPUT_ERROR;
-            }
-        };
+        let observed = DepthImage::read_png(path, &camera)
+            .map_err(CliError::input)?
+            .downsampled(request.downsample);
+        let likelihood = Likelihood::new(request.likelihood.model(), observed, &renderer)
+            .map_err(|error| CliError::Input(format!("{}: {error}", path.display())))?;
         outln!("log p(z | x) = {:.3}", likelihood.score_image(&ideal));
     }
-    exit::SUCCESS
+    code(exit::SUCCESS)
 }

@@ -1,8 +1,9 @@
 //! `apf run PROBLEM` and `apf demo`: the closed loop in the simulated world, with a live
 //! display and a report.
 
+use super::error::{code, CliError, CliResult};
 use super::exit;
-use super::output::{errln, outln};
+use super::output::outln;
 use super::scene::{load_scene, Loaded, SceneSource};
 use apf::agent::AgentConfig;
 use apf::eval::agent::{trial, TrialResult};
@@ -67,15 +68,12 @@ pub struct DemoRequest {
 }
 
 /// Runs `apf run`: 0 the goal holds in the ground truth at the end, 1 it does not, 31 bad input.
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     let Loaded {
         scene,
         domain,
         database,
-    } = match load_scene(&request.source) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
+    } = load_scene(&request.source)?;
     execute(
         &scene,
         &domain,
@@ -86,25 +84,13 @@ pub fn run(request: &Request) -> u8 {
 }
 
 /// Runs `apf demo`: the cluttered Tower of Colgate, end to end, with a report.
-pub fn demo(request: &DemoRequest) -> u8 {
+pub fn demo(request: &DemoRequest) -> CliResult {
     let database = GeometryDb::bundled();
-    let (domain, problem) = match (
-        apf::pddl::parse_domain(BUNDLED_DOMAIN),
-        parse_problem(DEMO_PROBLEM),
-    ) {
-        (Ok(domain), Ok(problem)) => (domain, problem),
-        _ => {
-            errln!("error: the bundled demo files do not parse");
-            return exit::INPUT_ERROR;
-        }
-    };
-    let scene = match read_scene(&problem, &database) {
-        Ok(scene) => scene,
-        Err(error) => {
-            errln!("error: the bundled demo scene: {error}");
-            return exit::INPUT_ERROR;
-        }
-    };
+    let bundled = |what: &str| CliError::Input(format!("the bundled demo {what} does not parse"));
+    let domain = apf::pddl::parse_domain(BUNDLED_DOMAIN).map_err(|_| bundled("domain"))?;
+    let problem = parse_problem(DEMO_PROBLEM).map_err(|_| bundled("problem"))?;
+    let scene = read_scene(&problem, &database)
+        .map_err(|error| CliError::Input(format!("the bundled demo scene: {error}")))?;
     outln!("apf demo: the cluttered Tower of Colgate (the paper's Fig. 1): a stack of two blocks with the");
     outln!("toothpaste box lying against it. Goal, in the user's order: the toothpaste box between the blocks.");
     execute(
@@ -151,34 +137,24 @@ fn execute(
     database: &GeometryDb,
     options: &WorldOptions,
     out: Option<&Path>,
-) -> u8 {
+) -> CliResult {
     let sensible = (0.0..=1.0).contains(&options.failure_rate)
         && options.placement_noise >= 0.0
         && options.placement_noise.is_finite();
     if !sensible {
-        errln!("error: --failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres");
-        return exit::USAGE;
+        return Err(CliError::Usage("--failure-rate must lie in 0..1 and --placement-noise be a non-negative number of millimetres".into()));
     }
-    let camera = match super::input::load_camera(options.camera.as_deref()) {
-        Ok(camera) => camera,
-        Err(code) => return code,
-    };
+    let camera = super::input::load_camera(options.camera.as_deref())?;
     let mut surprises = Vec::new();
     for spec in &options.surprise {
-        match parse_surprise(spec) {
-            Ok(surprise) if database.get(&surprise.geometry).is_some() => surprises.push(surprise),
-            Ok(surprise) => {
-                errln!(
-                    "error: --surprise: geometry `{}` is not in the geometry database",
-                    surprise.geometry
-                );
-                return exit::INPUT_ERROR;
-            }
-            Err(message) => {
-                errln!("error: {message}");
-                return exit::USAGE;
-            }
+        let surprise = parse_surprise(spec).map_err(CliError::Usage)?;
+        if database.get(&surprise.geometry).is_none() {
+            return Err(CliError::Input(format!(
+                "--surprise: geometry `{}` is not in the geometry database",
+                surprise.geometry
+            )));
         }
+        surprises.push(surprise);
     }
     let sim = SimConfig {
         placement_noise: options.placement_noise / 1000.0,
@@ -192,10 +168,9 @@ fn execute(
         ..AgentConfig::seeded(options.seed)
     };
     if let Some(dir) = out {
-        if let Err(error) = std::fs::create_dir_all(dir) {
-            errln!("error: cannot create {}: {error}", dir.display());
-            return exit::OUTPUT_ERROR;
-        }
+        std::fs::create_dir_all(dir).map_err(|error| {
+            CliError::Output(format!("cannot create {}: {error}", dir.display()))
+        })?;
     }
     let progress = ProgressBar::new_spinner();
     progress.set_style(
@@ -262,31 +237,21 @@ fn execute(
         },
     );
     progress.finish_and_clear();
-    let result = match result {
-        Ok(result) => result,
-        Err(error) => {
-            errln!("error: {error}");
-            return exit::INPUT_ERROR;
-        }
-    };
+    let result = result.map_err(CliError::input)?;
     print_summary(&result);
     if let Some(dir) = out {
         if let Some(message) = write_failure {
-            errln!("error: {message}");
-            return exit::OUTPUT_ERROR;
+            return Err(CliError::Output(message));
         }
         let working = camera.downsampled(agent.filter.downsample);
-        if let Err(message) = write_report(dir, scene, options, &result, &tiles, &working) {
-            errln!("error: {message}");
-            return exit::OUTPUT_ERROR;
-        }
+        write_report(dir, scene, options, &result, &tiles, &working)?;
         outln!("report: {}", dir.display());
     }
-    if result.goal_in_truth {
+    code(if result.goal_in_truth {
         exit::SUCCESS
     } else {
         exit::INVALID
-    }
+    })
 }
 
 fn print_summary(result: &TrialResult) {
@@ -314,10 +279,11 @@ fn write_report(
     result: &TrialResult,
     tiles: &[(DepthImage, DepthImage)],
     camera: &Camera,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let write = |name: &str, text: String| {
-        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| {
+            CliError::Output(format!("cannot write {}: {e}", dir.join(name).display()))
+        })
     };
     let summary = serde_json::json!({
         "problem": scene.name,
@@ -337,12 +303,12 @@ fn write_report(
     });
     write(
         "summary.json",
-        serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,
+        serde_json::to_string_pretty(&summary).map_err(CliError::output)?,
     )?;
     let timeline = serde_json::json!({ "summary": summary, "steps": result.outcome.steps });
     write(
         "timeline.json",
-        serde_json::to_string_pretty(&timeline).map_err(|e| e.to_string())?,
+        serde_json::to_string_pretty(&timeline).map_err(CliError::output)?,
     )?;
     // One column a step: the work area as the camera saw it above what the agent believed,
     // coloured by height.
@@ -364,7 +330,7 @@ fn write_report(
             image::imageops::replace(&mut strip, estimate, x as i64, (h + gap) as i64);
         }
         apf::atomic_write::write_png(&dir.join("timeline.png"), strip)
-            .map_err(|e| format!("cannot write timeline.png: {e}"))?;
+            .map_err(|e| CliError::Output(format!("cannot write timeline.png: {e}")))?;
     }
     Ok(())
 }

@@ -1,9 +1,11 @@
 //! `apf scene PROBLEM`: the scene graph a tabletop problem describes, with world poses and
 //! validity; as DOT, JSON or symbolic PDDL on request.
 
+use super::diagnostics::{render_fault, Fault};
+use super::error::{code, CliError, CliResult};
 use super::exit;
 use super::input::{load, load_task_with, load_text};
-use super::output::{errln, out, outln};
+use super::output::{out, outln};
 use apf::atomic_write::write_atomic;
 use apf::geometry::GeometryDb;
 use apf::pddl::{print_domain, print_problem};
@@ -12,9 +14,8 @@ use apf::scene::{
     read_scene, symbolic_domain, violations, write_problem, PoseFluents, Scene, SceneError,
     SupportRule, ValidityOptions, BUNDLED_DOMAIN,
 };
-use apf_pddl::SourceFile;
-use clap::ValueEnum;
-use std::path::PathBuf;
+use apf_pddl::{Severity, SourceFile};
+use std::path::{Path, PathBuf};
 
 /// Where a scene comes from: a problem, its domain and geometry database.
 #[derive(clap::Args)]
@@ -40,32 +41,42 @@ pub struct Loaded {
     pub database: GeometryDb,
 }
 
-/// Reads a scene: the problem through the PDDL checker, then the axioms into a graph. Prints
-/// what is wrong and returns the exit code on failure: 1 when the axioms describe no valid
-/// graph, 31 for bad input.
-pub fn load_scene(source: &SceneSource) -> Result<Loaded, u8> {
-    let (database, domain_file) = resources(source).map_err(|message| {
-        errln!("error: {message}");
-        exit::INPUT_ERROR
-    })?;
+/// Reads a scene: the problem through the PDDL checker, then the axioms into a graph. Axioms
+/// that describe no valid graph are a verdict (exit 1); anything else wrong is bad input.
+pub fn load_scene(source: &SceneSource) -> Result<Loaded, CliError> {
+    let (database, domain_file) = resources(source)?;
     let (domain, problem, text) = load_task_with(domain_file, &source.problem)?;
-    match read_scene(&problem, &database) {
-        Ok(scene) => Ok(Loaded {
-            scene,
-            domain,
-            database,
-        }),
-        Err(SceneError::Invalid(found)) => {
-            outln!("{}: invalid scene", text.name);
-            for violation in &found {
-                outln!("  - {violation}");
-            }
-            Err(exit::INVALID)
+    let scene = read_scene(&problem, &database).map_err(|error| scene_error(&text, &error))?;
+    Ok(Loaded {
+        scene,
+        domain,
+        database,
+    })
+}
+
+/// A scene error as users see it: violations listed as a verdict, a fault with a place drawn
+/// by miette as PDDL diagnostics are, any other one line naming the file.
+fn scene_error(source: &SourceFile, error: &SceneError) -> CliError {
+    if let SceneError::Invalid(found) = error {
+        let mut text = format!("{}: invalid scene\n", source.name);
+        for violation in found {
+            text.push_str(&format!("  - {violation}\n"));
         }
-        Err(error) => {
-            report_error(&text, &error);
-            Err(exit::INPUT_ERROR)
-        }
+        return CliError::Verdict(text);
+    }
+    match error.span().filter(|span| span.end > span.start) {
+        Some(span) => CliError::Diagnostics(render_fault(
+            &Fault {
+                severity: Severity::Error,
+                headline: error.to_string(),
+                span,
+                label: "here".into(),
+                help: None,
+                related: Vec::new(),
+            },
+            source,
+        )),
+        None => CliError::Input(format!("{}: {error}", source.name)),
     }
 }
 
@@ -90,8 +101,8 @@ pub struct Request {
     #[arg(long, value_name = "FILE")]
     symbolic_domain: Option<PathBuf>,
     /// What resting on a surface demands.
-    #[arg(long, value_enum, default_value_t = Rule::CentreOfMass)]
-    support_rule: Rule,
+    #[arg(long, value_enum, default_value_t = SupportRule::CentreOfMass)]
+    support_rule: SupportRule,
     /// How far (metres) a centre or footprint may lie beyond its support.
     #[arg(long, default_value_t = ValidityOptions::default().support_tolerance, value_name = "METRES", value_parser = super::values::non_negative, allow_hyphen_values = true)]
     support_tolerance: f64,
@@ -100,49 +111,29 @@ pub struct Request {
     penetration_tolerance: f64,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Rule {
-    /// The child's centre of mass over the support (static stability).
-    CentreOfMass,
-    /// The child's whole footprint within the support.
-    Footprint,
-}
-
 /// Runs the subcommand: exit 0 valid scene, 1 invalid (each violation listed), 31 bad input.
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     let options = ValidityOptions {
-        support_rule: match request.support_rule {
-            Rule::CentreOfMass => SupportRule::CentreOfMass,
-            Rule::Footprint => SupportRule::Footprint,
-        },
+        support_rule: request.support_rule,
         support_tolerance: request.support_tolerance,
         penetration_tolerance: request.penetration_tolerance,
     };
     if !(options.support_tolerance >= 0.0 && options.penetration_tolerance >= 0.0) {
-        errln!("error: tolerances must be non-negative numbers of metres");
-        return exit::USAGE;
+        return Err(CliError::Usage(
+            "tolerances must be non-negative numbers of metres".into(),
+        ));
     }
     let Loaded {
         scene,
         domain,
         database,
-    } = match load_scene(&request.source) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
+    } = load_scene(&request.source)?;
     let found = violations(&scene.graph, &database, &options);
     if let Some(path) = &request.dot {
-        if let Err(error) = write_atomic(path, scene_dot(&scene.graph).as_bytes()) {
-            errln!("error: cannot write {}: {error}", path.display());
-            return exit::OUTPUT_ERROR;
-        }
+        write_file(path, &scene_dot(&scene.graph))?;
     }
     if let Some(path) = &request.symbolic_domain {
-        let text = print_domain(&symbolic_domain(&domain));
-        if let Err(error) = write_atomic(path, text.as_bytes()) {
-            errln!("error: cannot write {}: {error}", path.display());
-            return exit::OUTPUT_ERROR;
-        }
+        write_file(path, &print_domain(&symbolic_domain(&domain)))?;
     }
     let valid = found.is_empty();
     if request.symbolic {
@@ -152,13 +143,9 @@ pub fn run(request: &Request) -> u8 {
         );
     } else if request.json {
         let report = SceneReport::new(&scene, &database, found);
-        match serde_json::to_string_pretty(&report) {
-            Ok(text) => outln!("{text}"),
-            Err(error) => {
-                errln!("error: cannot write JSON: {error}");
-                return exit::INPUT_ERROR;
-            }
-        }
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|error| CliError::Output(format!("cannot write JSON: {error}")))?;
+        outln!("{text}");
     } else {
         out!("{}", scene_tree(&scene, &database));
         if valid {
@@ -170,14 +157,15 @@ pub fn run(request: &Request) -> u8 {
             }
         }
     }
-    if valid {
-        exit::SUCCESS
-    } else {
-        exit::INVALID
-    }
+    code(if valid { exit::SUCCESS } else { exit::INVALID })
 }
 
-fn resources(request: &SceneSource) -> Result<(GeometryDb, super::input::Loaded), String> {
+fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
+    write_atomic(path, text.as_bytes())
+        .map_err(|error| CliError::Output(format!("cannot write {}: {error}", path.display())))
+}
+
+fn resources(request: &SceneSource) -> Result<(GeometryDb, super::input::Loaded), CliError> {
     let domain_file = match &request.domain {
         Some(path) => load(path)?,
         None => load_text("tabletop.pddl (bundled)", BUNDLED_DOMAIN),
@@ -188,19 +176,8 @@ fn resources(request: &SceneSource) -> Result<(GeometryDb, super::input::Loaded)
         .map(|domain| domain.with_file_name("tabletop.geometry.toml"))
         .filter(|path| path.is_file());
     let database = match request.geometry.as_ref().or(beside.as_ref()) {
-        Some(path) => GeometryDb::load(path).map_err(|error| error.to_string())?,
+        Some(path) => GeometryDb::load(path).map_err(CliError::input)?,
         None => GeometryDb::bundled(),
     };
     Ok((database, domain_file))
-}
-
-fn report_error(source: &SourceFile, error: &SceneError) {
-    match error.span().filter(|span| span.end > span.start) {
-        Some(span) => {
-            let at = source.location(span.start);
-            errln!("{}:{}:{}: error: {error}", source.name, at.line, at.column);
-            errln!("  | {}", source.line_text(at.line).trim_end());
-        }
-        None => errln!("{}: error: {error}", source.name),
-    }
 }

@@ -1,8 +1,9 @@
 //! `apf validate DOMAIN PROBLEM PLAN`: VAL-style verdict, the first failing step and why.
 
+use super::error::{code, CliResult};
 use super::exit;
-use super::input::{load_task, print_diagnostics, read_source};
-use super::output::{errln, outln};
+use super::input::{drawn, load_task, read_text};
+use super::output::outln;
 use apf_pddl::plan::parse_plan;
 use apf_pddl::validate::{validate_with_trace, Verdict};
 use std::path::Path;
@@ -10,29 +11,10 @@ use std::path::Path;
 /// Runs the subcommand; returns the exit code: 0 valid, 1 invalid (including a step with an
 /// unknown action or object, or the wrong number of arguments, as VAL judges it), 31 bad input
 /// (an unreadable file, a syntax or semantic error in domain, problem or plan).
-pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
-    let (domain, problem) = match load_task(domain, problem) {
-        Ok(task) => task,
-        Err(code) => return code,
-    };
-    let source = match read_source(plan) {
-        Ok(Ok(source)) => source,
-        Ok(Err((source, diagnostic))) => {
-            print_diagnostics(&source, &[diagnostic]);
-            return exit::INPUT_ERROR;
-        }
-        Err(message) => {
-            errln!("error: {message}");
-            return exit::INPUT_ERROR;
-        }
-    };
-    let plan = match parse_plan(&source.text) {
-        Ok(plan) => plan,
-        Err(diagnostic) => {
-            print_diagnostics(&source, &[diagnostic]);
-            return exit::INPUT_ERROR;
-        }
-    };
+pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> CliResult {
+    let (domain, problem) = load_task(domain, problem)?;
+    let source = read_text(plan)?;
+    let plan = parse_plan(&source.text).map_err(|diagnostic| drawn(&source, &[diagnostic]))?;
     let (verdict, trace) = validate_with_trace(&domain, &problem, &plan);
     if verbose {
         for (index, step) in trace.iter().enumerate() {
@@ -53,14 +35,14 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, verbose: bool) -> u8 {
     match verdict {
         Verdict::Valid { cost, steps } => {
             outln!("Plan valid: {steps} steps, cost {cost}");
-            exit::SUCCESS
+            code(exit::SUCCESS)
         }
         // As VAL: a step naming an unknown action or object, or with the wrong number of
         // arguments, cannot be executed, so the plan is invalid; input errors are for files that
         // cannot be read or parsed.
         Verdict::Invalid(fault) => {
             outln!("Plan invalid: {fault}");
-            exit::INVALID
+            code(exit::INVALID)
         }
     }
 }

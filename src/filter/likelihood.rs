@@ -75,6 +75,31 @@ impl LikelihoodModel {
     }
 }
 
+/// The measurement models by name, each with its default parameters: what a user picks.
+///
+/// ```
+/// use apf::filter::{LikelihoodKind, LikelihoodModel};
+/// assert_eq!(LikelihoodKind::Ssd.model(), LikelihoodModel::sliding_window_ssd());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum LikelihoodKind {
+    /// Gaussian with the Kinect's σ(z), mixed with uniform outliers.
+    Robust,
+    /// The paper's sliding-window sum of squared differences.
+    Ssd,
+}
+
+impl LikelihoodKind {
+    /// The model with its default parameters.
+    pub fn model(self) -> LikelihoodModel {
+        match self {
+            LikelihoodKind::Robust => LikelihoodModel::robust(),
+            LikelihoodKind::Ssd => LikelihoodModel::sliding_window_ssd(),
+        }
+    }
+}
+
 /// Why a likelihood could not be set up.
 #[derive(Debug, thiserror::Error)]
 pub enum LikelihoodError {

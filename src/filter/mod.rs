@@ -30,7 +30,7 @@ pub use estimate::{Estimate, GraphPosterior, ObjectEstimate};
 pub use factored::{FactoredBelief, Slot};
 pub use fit::{Fit, Residual};
 pub use hypotheses::{known_objects, structure_of, ClassKey, KnownObject, Parent, Structure};
-pub use likelihood::{Likelihood, LikelihoodError, LikelihoodModel};
+pub use likelihood::{Likelihood, LikelihoodError, LikelihoodKind, LikelihoodModel};
 pub use model::{Convergence, FilterConfig, Initialization, Model, ModelError};
 pub use predict::{Action, Destination};
 

@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 /// How particles start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Initialization {
     /// Uniform over the visible table and each parent's support surface (the paper's).
     Uniform,

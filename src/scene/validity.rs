@@ -8,6 +8,7 @@ use serde::Serialize;
 
 /// What "resting on a surface" demands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum SupportRule {
     /// Static stability: the child's centre of mass lies over the parent's support surface.
