@@ -10,7 +10,10 @@ use apf::filter::{
 use apf::geometry::GeometryDb;
 use apf::pddl::{parse_problem, print_problem};
 use apf::render::Renderer;
-use apf::report::{convergence_plot, residual_png, scene_dot, scene_tree, SceneReport};
+use apf::report::{
+    convergence_plot, height_figure, object_outlines, residual_figure, scene_dot, scene_tree,
+    write_picture, Block, Page, Picture, SceneReport, Thresholds,
+};
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
 use apf::sensor::DepthImage;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -293,18 +296,167 @@ fn write_report(
         serde_json::to_string_pretty(&report).map_err(CliError::output)?,
     )?;
     let observed = belief.observation();
-    let rendered = belief.model().renderer.render_scene(&scene.graph, database);
-    observed
-        .write_preview(&dir.join("observed.png"))
-        .map_err(CliError::output)?;
-    rendered
-        .write_preview(&dir.join("map.png"))
-        .map_err(CliError::output)?;
-    residual_png(&dir.join("residual.png"), observed, &rendered).map_err(CliError::output)?;
+    let renderer = &belief.model().renderer;
+    let rendered = renderer.render_scene(&scene.graph, database);
+    let outlines = object_outlines(renderer, &scene.graph, database);
+    let full_width = observed.width() * belief.config().downsample;
+    let p = estimate.map_probability();
+    let pictures = [
+        (
+            "observed.png",
+            height_figure(
+                observed,
+                renderer.camera(),
+                full_width,
+                "Observed depth, by height above the table; outlined: the MAP estimate",
+                &outlines,
+            ),
+        ),
+        (
+            "map.png",
+            height_figure(
+                &rendered,
+                renderer.camera(),
+                full_width,
+                &format!("MAP estimate (p = {p:.3}) rendered, by height above the table"),
+                &outlines,
+            ),
+        ),
+        (
+            "residual.png",
+            residual_figure(
+                observed,
+                &rendered,
+                full_width,
+                "Residual: observed minus MAP-estimate depth",
+                &outlines,
+            ),
+        ),
+    ];
+    let mut written = Vec::new();
+    for (name, picture) in pictures {
+        written.push(save_picture(dir, name, picture.map_err(CliError::output)?)?);
+    }
     let history = belief.history();
     let probability: Vec<f64> = history.iter().map(|s| s.map_probability).collect();
     let spread: Vec<f64> = history.iter().map(|s| s.spread * 1000.0).collect();
-    convergence_plot(&dir.join("convergence.png"), &probability, &spread)
-        .map_err(CliError::output)?;
+    let convergence = belief.config().convergence;
+    let thresholds = Thresholds {
+        probability: convergence.map_mass,
+        spread_mm: convergence.pose_std * 1000.0,
+    };
+    convergence_plot(
+        &dir.join("convergence.png"),
+        &probability,
+        &spread,
+        thresholds,
+    )
+    .map_err(CliError::output)?;
+    let convergence = std::fs::read(dir.join("convergence.png")).map_err(CliError::output)?;
+    let captions = [
+        "what the camera saw, coloured by height above the table; white outlines: the MAP estimate's objects",
+        "the MAP estimate, rendered as the camera would see it",
+        "observed minus estimated depth: red where the camera sees something nearer than the estimate (an object it lacks), blue where it sees farther (an object the estimate puts where there is none)",
+    ];
+    let mut pictures: Vec<Picture> = written
+        .into_iter()
+        .zip(captions)
+        .map(|(png, caption)| Picture {
+            png,
+            caption: caption.into(),
+        })
+        .collect();
+    pictures.push(Picture {
+        png: convergence,
+        caption: "the filter's iterations: MAP probability and the largest pose spread, with the thresholds of convergence".into(),
+    });
+    let page = estimate_page(scene, estimate, pictures, seconds);
+    write("index.html", page.to_html())?;
     Ok(())
+}
+
+/// Writes a picture into the report and returns its PNG bytes, for the page.
+fn save_picture(dir: &Path, name: &str, picture: image::RgbImage) -> Result<Vec<u8>, CliError> {
+    let path = dir.join(name);
+    write_picture(&path, picture).map_err(CliError::output)?;
+    std::fs::read(&path)
+        .map_err(|e| CliError::Output(format!("cannot read back {}: {e}", path.display())))
+}
+
+/// The estimate's page: the pictures, the hypotheses with their probabilities, the objects'
+/// positions and spreads.
+fn estimate_page(
+    scene: &Scene,
+    estimate: &apf::filter::Estimate,
+    pictures: Vec<Picture>,
+    seconds: f64,
+) -> Page {
+    let hypotheses = estimate
+        .posterior
+        .iter()
+        .take(10)
+        .enumerate()
+        .map(|(k, graph)| {
+            vec![
+                graph.class.to_string(),
+                format!("{:.4}", graph.probability),
+                if k == 0 { "MAP".into() } else { String::new() },
+            ]
+        })
+        .collect();
+    let objects = estimate
+        .objects
+        .iter()
+        .map(|object| {
+            let [x, y, z] = object.world.map(|c| format!("{:.1}", c * 1000.0));
+            vec![
+                object.name.clone(),
+                object.relation.map_or("—".into(), |relation| {
+                    format!("{relation:?}").to_lowercase()
+                }),
+                x,
+                y,
+                z,
+                format!("{:.1}", object.spread * 1000.0),
+            ]
+        })
+        .collect();
+    Page {
+        title: format!("apf estimate: {}", scene.name),
+        summary: format!(
+            "MAP graph p = {:.3}, {}; fit {:.1}% of {} valid pixels explained within 3σ ({}); {seconds:.2} s",
+            estimate.map_probability(),
+            if estimate.converged { "converged" } else { "NOT converged" },
+            estimate.fit.explained * 100.0,
+            estimate.fit.valid,
+            if estimate.fit.good { "good" } else { "POOR" },
+        ),
+        blocks: vec![
+            Block::Heading {
+                id: "pictures".into(),
+                text: "Observation and estimate".into(),
+            },
+            Block::Pictures(pictures),
+            Block::Heading {
+                id: "hypotheses".into(),
+                text: "Graph hypotheses".into(),
+            },
+            Block::Table {
+                class: "hypotheses".into(),
+                header: vec!["graph hypothesis".into(), "probability".into(), String::new()],
+                rows: hypotheses,
+            },
+            Block::Heading {
+                id: "objects".into(),
+                text: "Objects (world frame, mm, centre of the base)".into(),
+            },
+            Block::Table {
+                class: "objects".into(),
+                header: ["object", "relation", "x", "y", "z", "spread"]
+                    .map(String::from)
+                    .to_vec(),
+                rows: objects,
+            },
+        ],
+    }
 }

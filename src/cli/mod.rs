@@ -10,6 +10,7 @@ mod output;
 mod plan;
 mod render;
 mod run;
+mod run_report;
 mod scene;
 mod validate;
 mod values;
@@ -99,7 +100,8 @@ enum Command {
     /// picks and places with placement noise, optional grasp failures and surprises. Exit 0 the
     /// goal holds in the ground truth, 1 it does not, 2 usage error, 31 bad input.
     Run(run::Request),
-    /// The cluttered Tower of Colgate, end to end, with a report in `apf-demo/`.
+    /// The cluttered Tower of Colgate, end to end, with a report (index.html) in a temporary
+    /// folder, or in --out.
     Demo(run::DemoRequest),
     /// Validate a plan: VAL-style verdict, the first failing step and exactly why.
     ///

@@ -7,6 +7,7 @@ use super::output::{errln, outln};
 use super::scene::{load_scene, Loaded, SceneSource};
 use apf::filter::{Likelihood, LikelihoodKind};
 use apf::render::Renderer;
+use apf::report::{height_figure, object_outlines, write_picture};
 use apf::scene::{violations, ValidityOptions};
 use apf::sensor::{DepthImage, KinectNoise};
 use clap::ValueEnum;
@@ -94,7 +95,18 @@ pub fn run(request: &Request) -> CliResult {
         image.write_png(path).map_err(CliError::output)?;
     }
     if let Some(path) = &request.preview {
-        image.write_preview(path).map_err(CliError::output)?;
+        let outlines = object_outlines(&renderer, &scene.graph, &database);
+        let title = format!(
+            "{}{}, by height above the table",
+            scene.name,
+            match request.noise {
+                Noise::None => " rendered",
+                Noise::Kinect => " through the simulated Kinect",
+            }
+        );
+        let picture = height_figure(&image, &working, camera.intrinsics.width, &title, &outlines)
+            .map_err(CliError::output)?;
+        write_picture(path, picture).map_err(CliError::output)?;
     }
     if let Some(path) = &request.observed {
         let observed = DepthImage::read_png(path, &camera)

@@ -4,14 +4,14 @@
 use super::error::{code, CliError, CliResult};
 use super::exit;
 use super::output::outln;
+use super::run_report::{Report, Step};
 use super::scene::{load_scene, Loaded, SceneSource};
 use apf::agent::AgentConfig;
+use apf::agent::StepRecord;
 use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_problem;
-use apf::report::height_picture;
 use apf::scene::{read_scene, Pose2, Scene, BUNDLED_DOMAIN};
-use apf::sensor::{Camera, DepthImage};
 use apf::sim::{SimConfig, Surprise};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -25,23 +25,23 @@ const DEMO_PROBLEM: &str = include_str!("../../problems/cluttered-tower-of-colga
 pub struct WorldOptions {
     /// The camera (default: the bundled Kinect v1 on a PR2's head).
     #[arg(long, value_name = "FILE")]
-    camera: Option<PathBuf>,
+    pub camera: Option<PathBuf>,
     /// The seed of the world's noise and failures and of the filter.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub seed: u64,
     /// Probability that a grasp fails (the object drops to a random free spot).
     #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = super::values::probability, allow_hyphen_values = true)]
-    failure_rate: f64,
+    pub failure_rate: f64,
     /// Standard deviation of where placed objects land, millimetres.
     #[arg(long, default_value_t = 2.0, value_name = "MM", value_parser = super::values::non_negative, allow_hyphen_values = true)]
-    placement_noise: f64,
+    pub placement_noise: f64,
     /// An object that appears mid-task: NAME:GEOMETRY@X,Y[@STEP] (metres on the table; before
     /// observation STEP, default 1). Repeatable. The agent knows it may appear.
     #[arg(long, value_name = "SPEC")]
-    surprise: Vec<String>,
+    pub surprise: Vec<String>,
     /// Actions at most before the agent gives up.
     #[arg(long, default_value_t = 30)]
-    max_actions: usize,
+    pub max_actions: usize,
 }
 
 /// What `apf run` is asked.
@@ -62,9 +62,9 @@ pub struct Request {
 pub struct DemoRequest {
     #[command(flatten)]
     world: WorldOptions,
-    /// Where the report goes.
-    #[arg(long, value_name = "DIR", default_value = "apf-demo")]
-    out: PathBuf,
+    /// Where the report goes [default: a new folder in the system's temporary directory].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// Runs `apf run`: 0 the goal holds in the ground truth at the end, 1 it does not, 31 bad input.
@@ -93,13 +93,11 @@ pub fn demo(request: &DemoRequest) -> CliResult {
         .map_err(|error| CliError::Input(format!("the bundled demo scene: {error}")))?;
     outln!("apf demo: the cluttered Tower of Colgate (the paper's Fig. 1): a stack of two blocks with the");
     outln!("toothpaste box lying against it. Goal, in the user's order: the toothpaste box between the blocks.");
-    execute(
-        &scene,
-        &domain,
-        &database,
-        &request.world,
-        Some(&request.out),
-    )
+    let out = request
+        .out
+        .clone()
+        .unwrap_or_else(|| std::env::temp_dir().join(format!("apf-demo-{}", std::process::id())));
+    execute(&scene, &domain, &database, &request.world, Some(&out))
 }
 
 fn parse_surprise(spec: &str) -> Result<Surprise, String> {
@@ -178,9 +176,8 @@ fn execute(
             .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
     progress.enable_steady_tick(std::time::Duration::from_millis(120));
-    progress.set_message("observing and estimating…");
-    let mut tiles: Vec<(DepthImage, DepthImage)> = Vec::new();
-    let mut write_failure: Option<String> = None;
+    progress.set_message("step 0: observing and estimating…");
+    let mut steps: Vec<Step> = Vec::new();
     let result = trial(
         scene,
         domain,
@@ -189,63 +186,41 @@ fn execute(
         sim,
         &agent,
         &mut |record, observed, estimate| {
-            let action = record.action.as_deref().unwrap_or("(goal holds)");
-            let line = format!(
-                "step {}: estimate p = {:.3}{} ({} iterations, {:.2} s){} → {}{}",
+            progress.set_message(format!(
+                "step {}: p = {:.3} → {}; step {}: observing and estimating…",
                 record.step,
                 record.probability,
-                if record.converged {
-                    ""
-                } else {
-                    ", not converged"
-                },
-                record.iterations,
-                record.estimation_seconds,
-                if record.replanned {
-                    " — the world departed from the plan: replanned"
-                } else {
-                    ""
-                },
-                action,
-                match record.action_succeeded {
-                    Some(false) => " ✗ (failed)",
-                    _ => "",
-                }
-            );
-            if progress.is_hidden() {
-                outln!("{line}");
-            } else {
-                progress.println(line);
-            }
-            progress.set_message(format!(
-                "step {}: observing and estimating…",
+                record.action.as_deref().unwrap_or("(goal holds)"),
                 record.step + 1
             ));
-            if let Some(dir) = out {
-                let save = observed
-                    .write_preview(&dir.join(format!("step-{:02}-observed.png", record.step)))
-                    .and_then(|_| {
-                        estimate.write_preview(
-                            &dir.join(format!("step-{:02}-estimate.png", record.step)),
-                        )
-                    });
-                if let Err(error) = save {
-                    write_failure.get_or_insert(error.to_string());
-                }
-            }
-            tiles.push((observed.clone(), estimate.clone()));
+            steps.push(Step {
+                record: record.clone(),
+                observed: observed.clone(),
+                estimate: estimate.clone(),
+            });
         },
     );
     progress.finish_and_clear();
     let result = result.map_err(CliError::input)?;
+    let records: Vec<&StepRecord> = steps.iter().map(|step| &step.record).collect();
+    for line in log_lines(&records, &result.events) {
+        outln!("{line}");
+    }
     print_summary(&result);
     if let Some(dir) = out {
-        if let Some(message) = write_failure {
-            return Err(CliError::Output(message));
-        }
         let working = camera.downsampled(agent.filter.downsample);
-        write_report(dir, scene, options, &result, &tiles, &working)?;
-        outln!("report: {}", dir.display());
+        let report = Report {
+            dir,
+            scene,
+            database,
+            options,
+            result: &result,
+            steps: &steps,
+            camera: &working,
+            full_width: camera.intrinsics.width,
+        };
+        report.write()?;
+        outln!("report: {}", dir.join("index.html").display());
     }
     code(if result.goal_in_truth {
         exit::SUCCESS
@@ -254,12 +229,95 @@ fn execute(
     })
 }
 
+/// The run's log, step by step: the estimate and the action, the world's events at the step
+/// they happened, the estimated graph whenever it changes, and once a note when the world's
+/// object is not the one the action names but an identical one.
+fn log_lines(records: &[&StepRecord], events: &[String]) -> Vec<String> {
+    // The world logs one event per executed action, and one per arrival, which names the
+    // observation it came before.
+    let mut actions = events.iter().filter(|e| !e.starts_with("observation "));
+    let arrivals: Vec<&String> = events
+        .iter()
+        .filter(|e| e.starts_with("observation "))
+        .collect();
+    let mut lines = Vec::new();
+    let mut previous: Option<&str> = None;
+    let mut swap_noted = false;
+    for record in records {
+        let prefix = format!("observation {}:", record.step);
+        for arrival in arrivals.iter().filter(|e| e.starts_with(&prefix)) {
+            lines.push(format!("  world: {arrival}"));
+        }
+        if previous != Some(record.estimate.as_str()) {
+            let graph = record.estimate.as_str();
+            lines.push(format!(
+                "step {}: estimated graph {}",
+                record.step,
+                graph.strip_suffix(" | absent: ").unwrap_or(graph)
+            ));
+            previous = Some(&record.estimate);
+        }
+        lines.push(format!(
+            "step {}: estimate p = {:.3}{} ({} iterations, {:.2} s){} → {}{}",
+            record.step,
+            record.probability,
+            if record.converged {
+                ""
+            } else {
+                ", not converged"
+            },
+            record.iterations,
+            record.estimation_seconds,
+            if record.replanned {
+                " — the world departed from the plan: replanned"
+            } else {
+                ""
+            },
+            record.action.as_deref().unwrap_or("(goal holds)"),
+            match record.action_succeeded {
+                Some(false) => " ✗ (failed)",
+                _ => "",
+            }
+        ));
+        let Some(action) = &record.action else {
+            continue;
+        };
+        let Some(event) = actions.next() else {
+            continue;
+        };
+        lines.push(format!("  world: {event}"));
+        if let (false, Some(named), Some(moved)) =
+            (swap_noted, action_object(action), event_object(event))
+        {
+            if named != moved {
+                lines.push(format!(
+                    "  note: the world's `{moved}` is what the estimate calls `{named}`: identical objects are told apart only by where they stand, so their names may swap; the goal counts them as interchangeable"
+                ));
+                swap_noted = true;
+            }
+        }
+    }
+    lines
+}
+
+/// The object an action moves: its second argument (the first is the robot).
+fn action_object(action: &str) -> Option<&str> {
+    action
+        .trim_matches(|c| c == '(' || c == ')')
+        .split_whitespace()
+        .nth(2)
+}
+
+/// The object a world event names in backquotes.
+fn event_object(event: &str) -> Option<&str> {
+    let start = event.find('`')? + 1;
+    let end = start + event[start..].find('`')?;
+    Some(&event[start..end])
+}
+
 fn print_summary(result: &TrialResult) {
     let outcome = &result.outcome;
     outln!("{}", outcome.message);
-    for event in &result.events {
-        outln!("  world: {event}");
-    }
     outln!(
         "goal in the ground truth: {}; {} actions ({} at least), {} replans; {:.2} s ({:.2} s estimating, {:.3} s planning)",
         if result.goal_in_truth { "reached" } else { "NOT reached" },
@@ -270,67 +328,4 @@ fn print_summary(result: &TrialResult) {
         outcome.estimation_seconds,
         outcome.planning_seconds
     );
-}
-
-fn write_report(
-    dir: &Path,
-    scene: &Scene,
-    options: &WorldOptions,
-    result: &TrialResult,
-    tiles: &[(DepthImage, DepthImage)],
-    camera: &Camera,
-) -> Result<(), CliError> {
-    let write = |name: &str, text: String| {
-        apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| {
-            CliError::Output(format!("cannot write {}: {e}", dir.join(name).display()))
-        })
-    };
-    let summary = serde_json::json!({
-        "problem": scene.name,
-        "seed": options.seed,
-        "failure_rate": options.failure_rate,
-        "placement_noise_mm": options.placement_noise,
-        "goal_in_truth": result.goal_in_truth,
-        "goal_in_estimate": result.outcome.goal_reached,
-        "actions": result.outcome.actions,
-        "fewest_actions": result.fewest_actions,
-        "replans": result.outcome.replans,
-        "seconds": result.seconds,
-        "estimation_seconds": result.outcome.estimation_seconds,
-        "planning_seconds": result.outcome.planning_seconds,
-        "message": result.outcome.message,
-        "events": result.events,
-    });
-    write(
-        "summary.json",
-        serde_json::to_string_pretty(&summary).map_err(CliError::output)?,
-    )?;
-    let timeline = serde_json::json!({ "summary": summary, "steps": result.outcome.steps });
-    write(
-        "timeline.json",
-        serde_json::to_string_pretty(&timeline).map_err(CliError::output)?,
-    )?;
-    // One column a step: the work area as the camera saw it above what the agent believed,
-    // coloured by height.
-    if !tiles.is_empty() {
-        let pictures: Vec<_> = tiles
-            .iter()
-            .map(|(o, e)| (height_picture(o, camera, 4), height_picture(e, camera, 4)))
-            .collect();
-        let (w, h) = pictures[0].0.dimensions();
-        let gap = 4;
-        let mut strip = image::RgbImage::from_pixel(
-            w * tiles.len() as u32 + gap * (tiles.len() as u32 - 1),
-            2 * h + gap,
-            image::Rgb([255, 255, 255]),
-        );
-        for (k, (observed, estimate)) in pictures.iter().enumerate() {
-            let x = k as u32 * (w + gap);
-            image::imageops::replace(&mut strip, observed, x as i64, 0);
-            image::imageops::replace(&mut strip, estimate, x as i64, (h + gap) as i64);
-        }
-        apf::atomic_write::write_png(&dir.join("timeline.png"), strip)
-            .map_err(|e| CliError::Output(format!("cannot write timeline.png: {e}")))?;
-    }
-    Ok(())
 }

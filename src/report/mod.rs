@@ -1,14 +1,23 @@
 //! Outputs for people and scripts: the scene as JSON, as a Graphviz DOT graph and as a tree of
-//! text; the filter's convergence plot.
+//! text; pictures of depth images, the residual and the run's timeline; the filter's
+//! convergence plot; a report page as one self-contained HTML file.
 
 mod dot;
+mod figure;
+mod html;
 mod plot;
 mod reliability;
 mod scene;
 mod tree;
 
 pub use dot::scene_dot;
-pub use plot::{convergence_plot, height_picture, residual_png, PlotError};
+pub use figure::{
+    height_colour, height_figure, height_raster, object_outlines, residual_colour, residual_figure,
+    timeline_figure, DrawError, Outline, TimelineStep, HEIGHT_RANGE, NO_READING, RESIDUAL_RANGE,
+    TABLE_COLOUR,
+};
+pub use html::{Block, Page, Picture};
+pub use plot::{convergence_plot, write as write_picture, PlotError, Thresholds};
 pub use reliability::reliability_diagram;
 pub use scene::{ObjectReport, SceneReport, WorldPose};
 pub use tree::scene_tree;
