@@ -12,7 +12,7 @@ use apf::pddl::{parse_problem, print_problem};
 use apf::render::Renderer;
 use apf::report::{
     convergence_plot, height_figure, object_outlines, residual_figure, scene_dot, scene_tree,
-    write_picture, Block, Page, Picture, SceneReport, Thresholds,
+    write_picture, Block, DotEstimate, Page, Picture, SceneReport, Thresholds,
 };
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
 use apf::sensor::DepthImage;
@@ -276,7 +276,19 @@ fn write_report(
             },
         )),
     )?;
-    write("map.dot", scene_dot(&scene.graph))?;
+    let spreads = estimate
+        .objects
+        .iter()
+        .map(|object| (object.name.clone(), object.spread))
+        .collect();
+    let annotation = DotEstimate {
+        probability: estimate.map_probability(),
+        spreads,
+    };
+    write(
+        "map.dot",
+        scene_dot(&scene.graph, &scene.name, Some(&annotation)),
+    )?;
     let report = serde_json::json!({
         "map": SceneReport::new(scene, database, violations(&scene.graph, database, &Default::default())),
         "map_probability": estimate.map_probability(),

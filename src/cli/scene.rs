@@ -130,7 +130,7 @@ pub fn run(request: &Request) -> CliResult {
     } = load_scene(&request.source)?;
     let found = violations(&scene.graph, &database, &options);
     if let Some(path) = &request.dot {
-        write_file(path, &scene_dot(&scene.graph))?;
+        write_file(path, &scene_dot(&scene.graph, &scene.name, None))?;
     }
     if let Some(path) = &request.symbolic_domain {
         write_file(path, &print_domain(&symbolic_domain(&domain)))?;

@@ -10,7 +10,7 @@ mod reliability;
 mod scene;
 mod tree;
 
-pub use dot::scene_dot;
+pub use dot::{scene_dot, DotEstimate};
 pub use figure::{
     height_colour, height_figure, height_raster, object_outlines, residual_colour, residual_figure,
     timeline_figure, DrawError, Outline, TimelineStep, HEIGHT_RANGE, NO_READING, RESIDUAL_RANGE,
