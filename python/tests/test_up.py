@@ -1,0 +1,116 @@
+"""The Unified Planning engine: `OneshotPlanner(name="apf")` on a problem built in Python, and
+on benchmark tasks beside up-fast-downward (the same plan cost)."""
+
+import os
+from pathlib import Path
+
+import pytest
+
+up = pytest.importorskip("unified_planning")
+
+import up_apf  # noqa: E402,F401  (registers the engine)
+from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
+from unified_planning.io import PDDLReader, PDDLWriter  # noqa: E402
+from unified_planning.shortcuts import (  # noqa: E402
+    BoolType,
+    Fluent,
+    InstantaneousAction,
+    Not,
+    Object,
+    OneshotPlanner,
+    PlanValidator,
+    Problem,
+    UserType,
+    get_environment,
+)
+
+import apf  # noqa: E402
+
+get_environment().credits_stream = None
+REPO = Path(__file__).resolve().parents[2]
+BENCHMARKS = Path(os.environ.get("APF_BENCHMARKS", REPO.parent / "shared" / "benchmarks"))
+
+
+def robot_problem() -> Problem:
+    """A robot moves between connected rooms to the last one."""
+    location = UserType("Location")
+    at = Fluent("at", BoolType(), place=location)
+    connected = Fluent("connected", BoolType(), a=location, b=location)
+    move = InstantaneousAction("move", origin=location, target=location)
+    origin, target = move.parameters
+    move.add_precondition(at(origin))
+    move.add_precondition(connected(origin, target))
+    move.add_effect(at(origin), False)
+    move.add_effect(at(target), True)
+    problem = Problem("robot")
+    problem.add_fluent(at, default_initial_value=False)
+    problem.add_fluent(connected, default_initial_value=False)
+    problem.add_action(move)
+    rooms = [Object(f"room{k}", location) for k in range(5)]
+    problem.add_objects(rooms)
+    for a, b in zip(rooms, rooms[1:]):
+        problem.set_initial_value(connected(a, b), True)
+    problem.set_initial_value(connected(rooms[0], rooms[3]), True)
+    problem.set_initial_value(at(rooms[0]), True)
+    problem.add_goal(at(rooms[4]))
+    problem.add_goal(Not(at(rooms[0])))
+    return problem
+
+
+def test_a_problem_built_in_python_is_solved_optimally():
+    problem = robot_problem()
+    with OneshotPlanner(name="apf") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.SOLVED_OPTIMALLY
+    assert [str(a) for a in result.plan.actions] == ["move(room0, room3)", "move(room3, room4)"]
+    with PlanValidator(problem_kind=problem.kind) as validator:
+        assert validator.validate(problem, result.plan)
+
+
+def test_satisficing_params_say_satisficing():
+    with OneshotPlanner(name="apf", params={"search": "lazy-gbfs", "heuristic": "ff"}) as planner:
+        result = planner.solve(robot_problem())
+    assert result.status == Status.SOLVED_SATISFICING
+
+
+def test_an_unsolvable_problem_is_proven_so():
+    problem = robot_problem()
+    problem.clear_goals()
+    location = problem.user_type("Location")
+    problem.add_object(Object("island", location))
+    problem.add_goal(problem.fluent("at")(problem.object("island")))
+    with OneshotPlanner(name="apf") as planner:
+        assert planner.solve(problem).status == Status.UNSOLVABLE_PROVEN
+
+
+TASKS = [
+    ("blocks", "probBLOCKS-5-0.pddl"),
+    ("gripper", "prob01.pddl"),
+    ("transport-opt08-strips", "p01.pddl"),
+    ("miconic", "s2-0.pddl"),
+    ("elevators-opt08-strips", "p01.pddl"),
+]
+
+
+@pytest.mark.parametrize("domain,task", TASKS)
+def test_the_same_plan_cost_as_fast_downward(domain, task):
+    folder = BENCHMARKS / domain
+    if not folder.is_dir():
+        pytest.skip(f"SKIPPED: no benchmarks at {BENCHMARKS} (set APF_BENCHMARKS)")
+    problem = PDDLReader().parse_problem(str(folder / "domain.pddl"), str(folder / task))
+    writer = PDDLWriter(problem)
+    pddl = (writer.get_domain(), writer.get_problem())
+
+    def cost(plan) -> float:
+        verdict = apf.validate(*pddl, writer.get_plan(plan))
+        assert verdict.valid, verdict.fault
+        return verdict.cost
+
+    with OneshotPlanner(name="apf") as planner:
+        ours = planner.solve(problem, timeout=120)
+    with OneshotPlanner(name="fast-downward-opt") as planner:
+        theirs = planner.solve(problem, timeout=120)
+    assert ours.status == Status.SOLVED_OPTIMALLY, ours.log_messages
+    # up-fast-downward reports its optimal configuration's plans as SOLVED_SATISFICING.
+    assert theirs.status in (Status.SOLVED_OPTIMALLY, Status.SOLVED_SATISFICING)
+    assert cost(ours.plan) == cost(theirs.plan)
