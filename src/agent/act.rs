@@ -1,11 +1,12 @@
 //! From a plan step to an action: which object (by where the estimate puts it), where to put it
-//! down (a free spot on the table, the top of another object, the inside of a container), and
-//! the same action in the filter's terms, for its prediction.
+//! down (a free spot on the table, the top of another object, a free spot on a container's
+//! floor), and the same action in the filter's terms, for its prediction.
 
+use super::placement::{free_spot, Misfit, Occupant};
 use crate::agent::{PlaceTarget, RobotAction};
 use crate::filter::{Action, Destination, Estimate, Model, Parent};
 use crate::pddl::plan::PlanStep;
-use nalgebra::Point3;
+use nalgebra::{Point2, Point3, Rotation2};
 
 /// Why a plan step could not become an action.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -19,14 +20,77 @@ pub enum ActError {
     /// The estimate does not place the object.
     #[error("the estimate does not place `{0}`")]
     Unplaced(String),
+    /// The container's floor has no free spot for the object.
+    #[error(transparent)]
+    NoRoom(#[from] Misfit),
+}
+
+/// A plan step made concrete.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Translated {
+    /// What the robot is told.
+    pub robot: RobotAction,
+    /// What the filter predicts.
+    pub filter: Action,
+    /// Where the hand goes (table frame, x and y): the grasp point or the placement spot.
+    pub spot: Point2<f64>,
+}
+
+/// Where the estimate puts things that lie on container `j`'s floor (its frame), leaving out
+/// object `except`.
+pub fn occupants(estimate: &Estimate, model: &Model, j: usize, except: usize) -> Vec<Occupant> {
+    (0..model.objects.len())
+        .filter(|k| *k != except && estimate.structure.parents[*k] == Parent::In(j))
+        .map(|k| {
+            let pose = estimate.objects[k].pose;
+            Occupant::new(&model.geometries[k], pose.x, pose.y, pose.yaw)
+        })
+        .collect()
+}
+
+/// A free spot for object `i` on container `j`'s floor, in the table frame, keeping 3 cm from
+/// the `avoid` spots (floor frame).
+pub fn floor_spot(
+    estimate: &Estimate,
+    model: &Model,
+    i: usize,
+    j: usize,
+    avoid: &[Point2<f64>],
+) -> Result<(Point2<f64>, Point3<f64>), Misfit> {
+    let inside = occupants(estimate, model, j, i);
+    let no_room = || Misfit {
+        object: model.objects[i].name.clone(),
+        container: model.objects[j].name.clone(),
+        reason: if inside.is_empty() {
+            "its outline does not fit the floor".to_string()
+        } else {
+            format!(
+                "no free spot on the floor beside the {} object(s) already there",
+                inside.len()
+            )
+        },
+    };
+    let local = free_spot(&model.geometries[i], &model.geometries[j], &inside, avoid)
+        .ok_or_else(no_room)?;
+    let container = &estimate.objects[j];
+    let offset = Rotation2::new(container.pose.yaw) * local.coords;
+    let floor = model.geometries[j].cavity.map_or(0.0, |c| c.z);
+    let world = Point3::new(
+        container.world[0] + offset.x,
+        container.world[1] + offset.y,
+        container.world[2] + floor,
+    );
+    Ok((local, world))
 }
 
 /// The robot action and the filter action of a plan step, given the current estimate.
+/// `avoid[j]`: spots on container `j`'s floor (its frame) where placements failed before.
 pub fn translate(
     step: &PlanStep,
     estimate: &Estimate,
     model: &Model,
-) -> Result<(RobotAction, Action), ActError> {
+    avoid: &[Vec<Point2<f64>>],
+) -> Result<Translated, ActError> {
     let args: Vec<&str> = step.args.iter().map(|a| a.as_str()).collect();
     let object = |name: &str| {
         model
@@ -56,28 +120,33 @@ pub fn translate(
     };
     let (r, i) = (robot(robot_name)?, object(object_name)?);
     match name {
-        "pick-from-table" | "pick-from-object" | "pick-from-container" => Ok((
-            RobotAction::Pick {
-                at: base(i)?,
-                geometry: model.objects[i].geometry.clone(),
-            },
-            Action::Pick {
-                robot: r,
-                object: i,
-            },
-        )),
+        "pick-from-table" | "pick-from-object" | "pick-from-container" => {
+            let at = base(i)?;
+            Ok(Translated {
+                robot: RobotAction::Pick {
+                    at,
+                    geometry: model.objects[i].geometry.clone(),
+                },
+                filter: Action::Pick {
+                    robot: r,
+                    object: i,
+                },
+                spot: at.xy(),
+            })
+        }
         "place-on-table" => {
-            let (x, y) = free_spot(estimate, model, i);
-            Ok((
-                RobotAction::Place {
+            let (x, y) = table_spot(estimate, model, i);
+            Ok(Translated {
+                robot: RobotAction::Place {
                     target: PlaceTarget::Table { x, y },
                 },
-                Action::Place {
+                filter: Action::Place {
                     robot: r,
                     object: i,
                     destination: Destination::Table { x, y },
                 },
-            ))
+                spot: Point2::new(x, y),
+            })
         }
         "place-on" | "place-in" => {
             let target_name = args
@@ -86,20 +155,29 @@ pub fn translate(
             let j = object(target_name)?;
             let at = base(j)?;
             let geometry = model.objects[j].geometry.clone();
-            let (target, destination) = if name == "place-on" {
+            let (target, destination, spot) = if name == "place-on" {
                 let top = Point3::new(at.x, at.y, at.z + model.geometries[j].size.z);
-                (PlaceTarget::On { at: top, geometry }, Destination::On(j))
+                let spot = top.xy();
+                (PlaceTarget::On { at: top, geometry }, Destination::On(j), spot)
             } else {
-                (PlaceTarget::In { at, geometry }, Destination::In(j))
+                let no = Vec::new();
+                let avoid = avoid.get(j).unwrap_or(&no);
+                let (_, spot) = floor_spot(estimate, model, i, j, avoid)?;
+                (
+                    PlaceTarget::In { at, geometry, spot },
+                    Destination::In(j),
+                    spot.xy(),
+                )
             };
-            Ok((
-                RobotAction::Place { target },
-                Action::Place {
+            Ok(Translated {
+                robot: RobotAction::Place { target },
+                filter: Action::Place {
                     robot: r,
                     object: i,
                     destination,
                 },
-            ))
+                spot,
+            })
         }
         other => Err(ActError::UnknownAction(other.to_string())),
     }
@@ -107,7 +185,7 @@ pub fn translate(
 
 /// A free spot on the table for object `i`: the point of a 1 cm grid over the work area (where
 /// the camera sees well) farthest from every standing object, ties going to the area's centre.
-pub fn free_spot(estimate: &Estimate, model: &Model, i: usize) -> (f64, f64) {
+pub fn table_spot(estimate: &Estimate, model: &Model, i: usize) -> (f64, f64) {
     let radius = model.geometries[i].footprint.half.norm();
     let others: Vec<(f64, f64, f64)> = (0..model.objects.len())
         .filter(|k| {

@@ -1,14 +1,12 @@
-//! Goal checks: in an estimated state, in the ground truth up to interchangeable objects, and
-//! the fewest actions that reach it.
+//! Goal checks up to identical objects: whether a goal holds in a state, which of its facts fail,
+//! and the fewest actions that reach it — each the best over the goal's variants
+//! ([`super::identical::variants`]).
 
-use crate::geometry::GeometryDb;
-use crate::pddl::ast::{Domain, InitElement, Name, Problem};
-use crate::pddl::plan::Plan;
+use crate::pddl::ast::{Domain, Formula, Problem};
+use crate::pddl::plan::{Plan, PlanStep};
 use crate::pddl::planner::{solve, Options};
 use crate::pddl::search::Outcome;
 use crate::pddl::validate::{validate, Verdict};
-use crate::scene::{write_problem, PoseFluents, Scene};
-use std::collections::BTreeMap;
 
 /// Whether the problem's goal holds in its initial state.
 pub fn goal_holds(domain: &Domain, problem: &Problem) -> bool {
@@ -18,74 +16,99 @@ pub fn goal_holds(domain: &Domain, problem: &Problem) -> bool {
     )
 }
 
-/// Whether the goal holds in a scene when objects of identical geometry may swap names: a
-/// robot cannot tell two 6 cm blocks apart, so "block1 on the toothpaste" is met by either.
-pub fn goal_holds_up_to_identical(domain: &Domain, scene: &Scene, database: &GeometryDb) -> bool {
-    let problem = write_problem(scene, database, PoseFluents::Omit);
-    let mut groups: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    for id in scene.graph.objects() {
-        if let Some(geometry) = scene.graph.geometry_name(id) {
-            groups
-                .entry(geometry.to_string())
-                .or_default()
-                .push(scene.graph.name(id).to_string());
+/// Whether one of the goal `variants` holds in the problem's initial state.
+pub fn holds_up_to_identical(domain: &Domain, problem: &Problem, variants: &[Formula]) -> bool {
+    variants.iter().any(|goal| {
+        let mut problem = problem.clone();
+        problem.goal = goal.clone();
+        goal_holds(domain, &problem)
+    })
+}
+
+/// The conjuncts of the goal that fail in the problem's initial state, as PDDL text, for the
+/// variant that fails fewest (empty when a variant holds).
+pub fn failing_facts(domain: &Domain, problem: &Problem, variants: &[Formula]) -> Vec<String> {
+    let mut fewest: Option<Vec<String>> = None;
+    for goal in variants {
+        let conjuncts = match goal {
+            Formula::And { formulas, .. } => formulas.clone(),
+            other => vec![other.clone()],
+        };
+        let failing: Vec<String> = conjuncts
+            .into_iter()
+            .filter(|c| {
+                let mut problem = problem.clone();
+                problem.goal = c.clone();
+                !goal_holds(domain, &problem)
+            })
+            .map(|c| c.to_string())
+            .collect();
+        if fewest.as_ref().is_none_or(|f| failing.len() < f.len()) {
+            fewest = Some(failing);
         }
     }
-    let groups: Vec<Vec<String>> = groups.into_values().filter(|g| g.len() > 1).collect();
-    let mut found = false;
-    assignments(&groups, 0, &mut BTreeMap::new(), &mut |renaming| {
-        if found {
-            return;
-        }
-        let mut renamed = problem.clone();
-        for element in &mut renamed.init {
-            if let InitElement::Atom(atom) = element {
-                for arg in &mut atom.args {
-                    if let Some(new) = renaming.get(arg.as_str()) {
-                        *arg = Name::new(new.as_str());
-                    }
+    fewest.unwrap_or_default()
+}
+
+/// How planning for the goal's variants ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Planned {
+    /// The shortest plan over the variants.
+    Plan(Vec<PlanStep>),
+    /// No variant can be reached: the planner proved it.
+    Unreachable,
+    /// The planner could not finish (time, memory, an error), for people.
+    Failed(String),
+}
+
+/// The shortest plan over the goal `variants` from the problem's initial state.
+pub fn plan_up_to_identical(domain: &Domain, problem: &Problem, variants: &[Formula]) -> Planned {
+    let mut best: Option<Vec<PlanStep>> = None;
+    let mut failure = None;
+    for goal in variants {
+        let mut problem = problem.clone();
+        problem.goal = goal.clone();
+        match solve(domain, &problem, &Options::default()) {
+            Ok(solution) if solution.outcome == Outcome::Solved => {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| solution.plan.steps.len() < b.len())
+                {
+                    best = Some(solution.plan.steps);
                 }
             }
+            Ok(solution) if solution.outcome == Outcome::Unsolvable => {}
+            Ok(solution) => {
+                failure = Some(format!("the planner stopped: {}", outcome_text(solution.outcome)))
+            }
+            Err(error) => failure = Some(format!("cannot plan: {error}")),
         }
-        found = goal_holds(domain, &renamed);
-    });
-    found
-}
-
-fn assignments(
-    groups: &[Vec<String>],
-    index: usize,
-    renaming: &mut BTreeMap<String, String>,
-    visit: &mut impl FnMut(&BTreeMap<String, String>),
-) {
-    if index == groups.len() {
-        visit(renaming);
-        return;
-    }
-    let group = &groups[index];
-    let mut order: Vec<usize> = (0..group.len()).collect();
-    permute(&mut order, 0, &mut |order| {
-        for (from, to) in order.iter().enumerate() {
-            renaming.insert(group[from].clone(), group[*to].clone());
+        if best.as_ref().is_some_and(|b| b.is_empty()) {
+            break;
         }
-        assignments(groups, index + 1, renaming, visit);
-    });
-}
-
-fn permute(order: &mut Vec<usize>, k: usize, visit: &mut impl FnMut(&[usize])) {
-    if k == order.len() {
-        visit(order);
-        return;
     }
-    for i in k..order.len() {
-        order.swap(k, i);
-        permute(order, k + 1, visit);
-        order.swap(k, i);
+    match (best, failure) {
+        (Some(plan), _) => Planned::Plan(plan),
+        (None, Some(failure)) => Planned::Failed(failure),
+        (None, None) => Planned::Unreachable,
     }
 }
 
-/// The number of actions of an optimal plan, `None` when the planner finds none.
-pub fn fewest_actions(domain: &Domain, problem: &Problem) -> Option<usize> {
-    let solution = solve(domain, problem, &Options::default()).ok()?;
-    (solution.outcome == Outcome::Solved).then_some(solution.plan.steps.len())
+/// The fewest actions that reach one of the goal variants, `None` when none can be reached.
+pub fn fewest_actions(domain: &Domain, problem: &Problem, variants: &[Formula]) -> Option<usize> {
+    match plan_up_to_identical(domain, problem, variants) {
+        Planned::Plan(plan) => Some(plan.len()),
+        _ => None,
+    }
+}
+
+/// A search outcome in words.
+pub fn outcome_text(outcome: Outcome) -> &'static str {
+    match outcome {
+        Outcome::Solved => "a plan was found",
+        Outcome::Unsolvable => "no plan exists",
+        Outcome::Incomplete => "the search ended without a plan or a proof that none exists",
+        Outcome::OutOfTime => "out of time",
+        Outcome::OutOfMemory => "out of memory",
+    }
 }

@@ -1,21 +1,28 @@
-//! The closed loop: observe → update the belief until converged → plan from the MAP axioms →
-//! execute the first action → observe → replan when the estimate departs from what the plan
-//! expected → stop when the goal holds in the estimate.
+//! The closed loop, one [`Agent::step`] at a time: estimate (looking again while the MAP is
+//! doubtful) → notice whether the last action did what it should → stop when the goal holds in
+//! the estimate up to identical objects → plan from the MAP axioms (again when the estimate,
+//! names included, departs from what the plan expected) → execute the first action → update the
+//! belief with the action and the new image.
 
-use super::act::{translate, ActError};
-use super::goal::goal_holds;
-use super::world::World;
+use super::act::{floor_spot, translate, Translated};
+use super::goal::{holds_up_to_identical, plan_up_to_identical, Planned};
+use super::identical::{classes, variants};
+use super::placement::{fits_domain, misfit, pack, with_fits, Misfit};
+use super::world::{RobotAction, World};
 use crate::filter::predict::predict_structure;
-use crate::filter::{Belief, FilterConfig, KnownObject, Model, ModelError};
+use crate::filter::{
+    Action, Belief, Destination, Estimate, FilterConfig, KnownObject, Model, ModelError, Parent,
+    Structure,
+};
 use crate::geometry::GeometryDb;
-use crate::pddl::ast::{Domain, Formula};
+use crate::pddl::ast::{Domain, Formula, Problem};
 use crate::pddl::plan::PlanStep;
-use crate::pddl::planner::{solve, Options};
-use crate::pddl::search::Outcome;
 use crate::render::Renderer;
 use crate::scene::{write_problem, PoseFluents, Scene};
 use crate::sensor::DepthImage;
+use nalgebra::Point2;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// What the agent is asked to do and knows beforehand.
@@ -42,6 +49,11 @@ pub struct AgentConfig {
     pub max_actions: usize,
     /// The spread the agent expects of its placements (metres), for prediction.
     pub placement_spread: f64,
+    /// Below this MAP probability the agent looks again (a new image, more iterations) before
+    /// acting.
+    pub look_below: f64,
+    /// Looks at most per step.
+    pub max_looks: usize,
 }
 
 impl AgentConfig {
@@ -75,11 +87,13 @@ impl Default for AgentConfig {
             },
             max_actions: 30,
             placement_spread: 0.004,
+            look_below: 0.5,
+            max_looks: 2,
         }
     }
 }
 
-/// One turn of the loop: what the agent believed, planned and did.
+/// One turn of the loop: what the agent believed, noticed, planned and did.
 #[derive(Clone, Debug, Serialize)]
 pub struct StepRecord {
     /// 0 for the first observation.
@@ -94,23 +108,52 @@ pub struct StepRecord {
     pub converged: bool,
     /// Filter iterations this step.
     pub iterations: usize,
+    /// Times the agent looked again this step because the MAP was doubtful.
+    pub looks: usize,
     /// The MAP state as tabletop axioms.
     pub axioms: String,
-    /// Whether the goal holds in the estimate.
+    /// Whether the goal holds in the estimate (up to identical objects).
     pub goal_holds: bool,
+    /// What the agent noticed went wrong with its last action, if anything.
+    pub noticed: Option<String>,
     /// The plan followed from here (its first step is the action), empty at the goal.
     pub plan: Vec<String>,
     /// Whether the agent planned afresh this step because the estimate departed from the
-    /// plan's expectation (the first plan is not a replan).
+    /// plan's expectation or an action failed (the first plan is not a replan).
     pub replanned: bool,
     /// The action executed, if any.
     pub action: Option<String>,
+    /// What the robot was told: where to grasp, where to put down.
+    pub command: Option<RobotAction>,
     /// Whether the action did what it should, as proprioception tells.
     pub action_succeeded: Option<bool>,
+    /// What the world reported happened during this step (the simulator's log).
+    pub events: Vec<String>,
     /// Seconds spent estimating.
     pub estimation_seconds: f64,
     /// Seconds spent planning.
     pub planning_seconds: f64,
+}
+
+/// Why a run stopped.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "stop", content = "reason", rename_all = "kebab-case")]
+pub enum Stop {
+    /// The goal holds in the estimate.
+    GoalHolds,
+    /// The goal asks for what no placement can give; nothing was done.
+    Refused(String),
+    /// No plan reaches the goal from the estimate.
+    NoPlan(String),
+    /// The agent gave up: out of actions, or an action failing again and again.
+    GaveUp(String),
+}
+
+impl Stop {
+    /// Whether the agent believes it reached the goal.
+    pub fn reached(&self) -> bool {
+        *self == Stop::GoalHolds
+    }
 }
 
 /// How a run ended.
@@ -118,10 +161,16 @@ pub struct StepRecord {
 pub struct RunOutcome {
     /// Whether the goal holds in the final estimate.
     pub goal_reached: bool,
+    /// Why it stopped.
+    pub stop: Stop,
     /// Actions executed.
     pub actions: usize,
     /// Times the agent replanned because the world departed from the plan.
     pub replans: usize,
+    /// Times the agent looked again before acting.
+    pub looks: usize,
+    /// Actions the agent noticed had failed.
+    pub failures_noticed: usize,
     /// Every step.
     pub steps: Vec<StepRecord>,
     /// Seconds in estimation, all steps.
@@ -132,7 +181,7 @@ pub struct RunOutcome {
     pub message: String,
 }
 
-/// Why the agent could not start.
+/// Why the agent could not start or go on.
 #[derive(Debug, thiserror::Error)]
 pub enum AgentError {
     /// The filter's model could not be built.
@@ -141,7 +190,7 @@ pub enum AgentError {
     /// The renderer could not be built.
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
-    /// The first observation is unusable.
+    /// An observation is unusable.
     #[error(transparent)]
     Observation(#[from] crate::filter::LikelihoodError),
 }
@@ -150,63 +199,109 @@ pub enum AgentError {
 /// resolution) and the rendering of the estimate.
 pub type Observer<'a> = dyn FnMut(&StepRecord, &DepthImage, &DepthImage) + 'a;
 
-/// Runs the agent in `world` until the goal holds in its estimate, no plan exists, or
-/// `max_actions` pass.
-pub fn run(
-    world: &mut dyn World,
-    task: &Task,
-    database: &GeometryDb,
-    config: &AgentConfig,
-    observer: &mut Observer<'_>,
-) -> Result<RunOutcome, AgentError> {
-    let camera = world.camera();
-    let factor = config.filter.downsample;
-    let renderer = Renderer::new(camera.downsampled(factor), database, &task.table)?;
-    let model = Model::new(
-        task.objects.clone(),
-        task.robots.clone(),
-        database,
-        &task.table,
-        renderer,
-        config.filter.validity,
-    )?;
-    let mut observation = world.observe().downsampled(factor);
-    let mut belief = Belief::new(model, config.filter.clone(), observation.clone())?;
-    let mut outcome = RunOutcome {
-        goal_reached: false,
-        actions: 0,
-        replans: 0,
-        steps: Vec::new(),
-        estimation_seconds: 0.0,
-        planning_seconds: 0.0,
-        message: String::new(),
-    };
-    let mut plan: Vec<PlanStep> = Vec::new();
-    let mut expected: Option<String> = None;
-    let mut held: Vec<Option<usize>> = task
-        .objects
-        .iter()
-        .map(|o| {
-            o.held_by
-                .as_ref()
-                .and_then(|r| task.robots.iter().position(|x| x == r))
+/// One step's result: the record, what the agent saw and believed, and whether it stopped.
+pub struct Turn {
+    /// The record.
+    pub record: StepRecord,
+    /// The observation the estimate came from (working resolution).
+    pub observation: DepthImage,
+    /// The rendering of the estimate.
+    pub rendering: DepthImage,
+    /// Why the run stops here, if it does.
+    pub stop: Option<Stop>,
+}
+
+/// What the agent expects after an action that proprioception confirmed.
+struct Expected {
+    structure: Structure,
+    class: String,
+    action: Action,
+    text: String,
+    spot: Point2<f64>,
+    floor_spot: Option<(usize, Point2<f64>)>,
+}
+
+/// The agent between steps.
+pub struct Agent<'a> {
+    task: &'a Task,
+    database: &'a GeometryDb,
+    config: &'a AgentConfig,
+    domain: Domain,
+    variants: Vec<Formula>,
+    belief: Belief,
+    observation: DepthImage,
+    plan: Vec<PlanStep>,
+    expected: Option<Expected>,
+    stale: bool,
+    held: Vec<Option<usize>>,
+    avoid: Vec<Vec<Point2<f64>>>,
+    failures: BTreeMap<String, usize>,
+    step: usize,
+    outcome: RunOutcome,
+}
+
+impl<'a> Agent<'a> {
+    /// The agent's first look at `world`.
+    pub fn new(
+        world: &mut dyn World,
+        task: &'a Task,
+        database: &'a GeometryDb,
+        config: &'a AgentConfig,
+    ) -> Result<Agent<'a>, AgentError> {
+        let camera = world.camera();
+        let renderer = Renderer::new(camera.downsampled(config.filter.downsample), database, &task.table)?;
+        let model = Model::new(
+            task.objects.clone(),
+            task.robots.clone(),
+            database,
+            &task.table,
+            renderer,
+            config.filter.validity,
+        )?;
+        let observation = world.observe().downsampled(config.filter.downsample);
+        let belief = Belief::new(model, config.filter.clone(), observation.clone())?;
+        let held = task
+            .objects
+            .iter()
+            .map(|o| {
+                o.held_by
+                    .as_ref()
+                    .and_then(|r| task.robots.iter().position(|x| x == r))
+            })
+            .collect();
+        Ok(Agent {
+            domain: fits_domain(&task.domain),
+            variants: variants(&task.goal, &classes(&task.objects)),
+            task,
+            database,
+            config,
+            belief,
+            observation,
+            plan: Vec::new(),
+            expected: None,
+            stale: false,
+            held,
+            avoid: vec![Vec::new(); task.objects.len()],
+            failures: BTreeMap::new(),
+            step: 0,
+            outcome: RunOutcome::new(),
         })
-        .collect();
-    for step in 0.. {
-        let start = Instant::now();
-        let before = belief.history().len();
-        let estimate = belief.run(|_| {});
-        let estimation_seconds = start.elapsed().as_secs_f64();
-        outcome.estimation_seconds += estimation_seconds;
+    }
+
+    /// Estimates, notices, plans and acts once.
+    pub fn step(&mut self, world: &mut dyn World) -> Result<Turn, AgentError> {
+        let mut events = world.events();
+        let (estimate, iterations, looks, estimation_seconds) = self.estimate(world)?;
+        events.extend(world.events());
         let scene = Scene {
-            name: format!("step-{step}"),
-            graph: estimate.scene_graph(belief.model()),
-            goal: task.goal.clone(),
+            name: format!("step-{}", self.step),
+            graph: estimate.scene_graph(self.belief.model()),
+            goal: self.task.goal.clone(),
         };
-        let problem = write_problem(&scene, database, PoseFluents::Include);
-        let holds = goal_holds(&task.domain, &problem);
+        let problem = write_problem(&scene, self.database, PoseFluents::Include);
+        let holds = holds_up_to_identical(&self.task.domain, &problem, &self.variants);
         let mut record = StepRecord {
-            step,
+            step: self.step,
             estimate: estimate.map_class().to_string(),
             probability: estimate.map_probability(),
             alternatives: estimate
@@ -216,118 +311,403 @@ pub fn run(
                 .map(|g| (g.class.to_string(), g.probability, g.log_evidence))
                 .collect(),
             converged: estimate.converged,
-            iterations: belief.history().len() - before,
+            iterations,
+            looks,
             axioms: crate::pddl::print_problem(&problem),
             goal_holds: holds,
+            noticed: None,
             plan: Vec::new(),
             replanned: false,
             action: None,
+            command: None,
             action_succeeded: None,
+            events,
             estimation_seconds,
             planning_seconds: 0.0,
         };
-        let rendering = belief.model().renderer.render_scene(&scene.graph, database);
-        if holds {
-            outcome.goal_reached = true;
-            outcome.message = format!(
-                "the goal holds in the estimate after {} actions",
-                outcome.actions
-            );
-            observer(&record, &observation, &rendering);
-            outcome.steps.push(record);
-            break;
+        let observation = self.observation.clone();
+        let rendering = self
+            .belief
+            .model()
+            .renderer
+            .render_scene(&scene.graph, self.database);
+        self.step += 1;
+        let stop = self.decide_and_act(world, &estimate, &problem, &mut record)?;
+        Ok(Turn {
+            record,
+            observation,
+            rendering,
+            stop,
+        })
+    }
+
+    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful.
+    fn estimate(
+        &mut self,
+        world: &mut dyn World,
+    ) -> Result<(Estimate, usize, usize, f64), AgentError> {
+        let start = Instant::now();
+        let before = self.belief.history().len();
+        let mut estimate = self.belief.run(|_| {});
+        let mut looks = 0;
+        while estimate.map_probability() < self.config.look_below && looks < self.config.max_looks
+        {
+            self.observation = world.observe().downsampled(self.config.filter.downsample);
+            self.belief
+                .update(None, self.observation.clone(), &self.held, false)?;
+            estimate = self.belief.run(|_| {});
+            looks += 1;
         }
-        if outcome.actions >= config.max_actions {
-            outcome.message = format!(
-                "gave up: {} actions without reaching the goal (the budget is {})",
-                outcome.actions, config.max_actions
-            );
-            observer(&record, &observation, &rendering);
-            outcome.steps.push(record);
-            break;
-        }
-        let departed = expected
-            .as_deref()
-            .is_some_and(|e| e != estimate.map_class());
-        if plan.is_empty() || departed {
-            let start = Instant::now();
-            let solution = solve(&task.domain, &problem, &Options::default());
-            record.planning_seconds = start.elapsed().as_secs_f64();
-            outcome.planning_seconds += record.planning_seconds;
-            match solution {
-                Ok(solution) if solution.outcome == Outcome::Solved => {
-                    record.replanned = !outcome.steps.is_empty() && departed;
-                    outcome.replans += record.replanned as usize;
-                    plan = solution.plan.steps;
-                }
-                Ok(solution) => {
-                    outcome.message = format!("no plan from the estimate ({:?})", solution.outcome);
-                    observer(&record, &observation, &rendering);
-                    outcome.steps.push(record);
-                    break;
-                }
-                Err(error) => {
-                    outcome.message = format!("cannot plan from the estimate: {error}");
-                    observer(&record, &observation, &rendering);
-                    outcome.steps.push(record);
-                    break;
+        let seconds = start.elapsed().as_secs_f64();
+        self.outcome.looks += looks;
+        self.outcome.estimation_seconds += seconds;
+        Ok((estimate, self.belief.history().len() - before, looks, seconds))
+    }
+
+    fn decide_and_act(
+        &mut self,
+        world: &mut dyn World,
+        estimate: &Estimate,
+        problem: &Problem,
+        record: &mut StepRecord,
+    ) -> Result<Option<Stop>, AgentError> {
+        let mut departed = self.stale;
+        if let Some(expected) = self.expected.take() {
+            departed |= expected.structure != estimate.structure;
+            if let Some(noticed) = self.missed(&expected, estimate) {
+                record.noticed = Some(noticed.clone());
+                if let Some(stop) = self.failed(&expected.text, expected.spot, expected.floor_spot, &noticed) {
+                    return Ok(Some(stop));
                 }
             }
         }
-        record.plan = plan.iter().map(step_text).collect();
-        let next = plan.remove(0);
-        record.action = Some(step_text(&next));
-        let (robot_action, filter_action) = match translate(&next, &estimate, belief.model()) {
-            Ok(actions) => actions,
-            Err(ActError::Unplaced(name)) => {
-                outcome.message = format!("the estimate does not place `{name}`");
-                observer(&record, &observation, &rendering);
-                outcome.steps.push(record);
-                break;
+        if record.goal_holds {
+            return Ok(Some(Stop::GoalHolds));
+        }
+        if self.outcome.actions >= self.config.max_actions {
+            return Ok(Some(Stop::GaveUp(format!(
+                "{} actions without reaching the goal (the budget is {})",
+                self.outcome.actions, self.config.max_actions
+            ))));
+        }
+        if self.plan.is_empty() || departed {
+            if let Some(stop) = self.replan(estimate, problem, record, departed) {
+                return Ok(Some(stop));
             }
-            Err(error) => {
-                outcome.message = error.to_string();
-                observer(&record, &observation, &rendering);
-                outcome.steps.push(record);
-                break;
-            }
+        }
+        record.plan = self.plan.iter().map(step_text).collect();
+        let next = self.plan.remove(0);
+        let text = step_text(&next);
+        record.action = Some(text.clone());
+        let translated = match translate(&next, estimate, self.belief.model(), &self.avoid) {
+            Ok(translated) => translated,
+            Err(error) => return Ok(Some(Stop::GaveUp(format!("{text}: {error}")))),
         };
-        let feeling = world.execute(&robot_action);
-        outcome.actions += 1;
-        let (succeeded, object, robot) = match filter_action {
-            crate::filter::Action::Pick { robot, object } => (feeling.holding, object, robot),
-            crate::filter::Action::Place { robot, object, .. } => (!feeling.holding, object, robot),
-        };
-        record.action_succeeded = Some(succeeded);
-        if succeeded {
-            belief.predict(&filter_action, config.placement_spread);
-            held[object] =
-                matches!(filter_action, crate::filter::Action::Pick { .. }).then_some(robot);
-            expected = Some(
-                predict_structure(&estimate.structure, &filter_action)
-                    .class_key(&belief.model().objects)
-                    .to_string(),
-            );
-        } else {
-            // The world did not do what the plan assumed: whatever the estimate says next, the
-            // plan is stale.
-            expected = Some(String::from("the action failed"));
-            if matches!(filter_action, crate::filter::Action::Pick { .. }) {
-                held[object] = None;
+        record.command = Some(translated.robot.clone());
+        self.act(world, estimate, translated, text, record)
+    }
+
+    /// Plans afresh; the stop when no plan can be had.
+    fn replan(
+        &mut self,
+        estimate: &Estimate,
+        problem: &Problem,
+        record: &mut StepRecord,
+        departed: bool,
+    ) -> Option<Stop> {
+        let start = Instant::now();
+        let (fits, crowded) = self.fits(estimate);
+        let planned = plan_up_to_identical(&self.domain, &with_fits(problem, &fits), &self.variants);
+        record.planning_seconds = start.elapsed().as_secs_f64();
+        self.outcome.planning_seconds += record.planning_seconds;
+        self.stale = false;
+        match planned {
+            Planned::Plan(plan) if !plan.is_empty() => {
+                record.replanned = self.step > 1 && departed;
+                self.outcome.replans += record.replanned as usize;
+                self.plan = plan;
+                None
             }
-        }
-        observer(&record, &observation, &rendering);
-        outcome.steps.push(record);
-        observation = world.observe().downsampled(factor);
-        belief.observe(observation.clone())?;
-        // After the new image, so graphs that enter start from what it shows.
-        belief.refresh(&held);
-        if !succeeded {
-            // The world contradicted the estimate: look again from scratch.
-            belief.restart();
+            Planned::Plan(_) | Planned::Unreachable => {
+                let why = if crowded.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " ({})",
+                        crowded
+                            .iter()
+                            .map(|m| m.to_string())
+                            .collect::<Vec<_>>()
+                            .join("; ")
+                    )
+                };
+                Some(Stop::NoPlan(format!(
+                    "no plan reaches the goal from the estimated state{why}"
+                )))
+            }
+            Planned::Failed(reason) => Some(Stop::NoPlan(reason)),
         }
     }
-    Ok(outcome)
+
+    /// The (object, container) pairs where the object has a free spot on the container's floor
+    /// as the estimate has it, and the misfits of the pairs where it has none.
+    fn fits(&self, estimate: &Estimate) -> (Vec<(String, String)>, Vec<Misfit>) {
+        let model = self.belief.model();
+        let present = |k: usize| estimate.structure.parents[k] != Parent::Absent;
+        let (mut fits, mut crowded) = (Vec::new(), Vec::new());
+        for j in (0..model.objects.len()).filter(|j| model.geometries[*j].is_container() && present(*j)) {
+            for i in (0..model.objects.len()).filter(|i| *i != j && present(*i)) {
+                match floor_spot(estimate, model, i, j, &self.avoid[j]) {
+                    Ok(_) => fits.push((model.objects[i].name.clone(), model.objects[j].name.clone())),
+                    Err(misfit) => crowded.push(misfit),
+                }
+            }
+        }
+        (fits, crowded)
+    }
+
+    /// Executes the action and updates the belief with it and the new image.
+    fn act(
+        &mut self,
+        world: &mut dyn World,
+        estimate: &Estimate,
+        translated: Translated,
+        text: String,
+        record: &mut StepRecord,
+    ) -> Result<Option<Stop>, AgentError> {
+        let feeling = world.execute(&translated.robot);
+        self.outcome.actions += 1;
+        record.events.extend(world.events());
+        let action = translated.filter;
+        let (succeeded, object, robot) = match action {
+            Action::Pick { robot, object } => (feeling.holding, object, robot),
+            Action::Place { robot, object, .. } => (!feeling.holding, object, robot),
+        };
+        record.action_succeeded = Some(succeeded);
+        let mut stop = None;
+        if succeeded {
+            self.held[object] = matches!(action, Action::Pick { .. }).then_some(robot);
+            let structure = predict_structure(&estimate.structure, &action);
+            let floor_spot = match &action {
+                Action::Place {
+                    destination: Destination::In(j),
+                    object,
+                    ..
+                } => floor_spot(estimate, self.belief.model(), *object, *j, &self.avoid[*j])
+                    .ok()
+                    .map(|(local, _)| (*j, local)),
+                _ => None,
+            };
+            self.expected = Some(Expected {
+                class: structure.class_key(&self.belief.model().objects).to_string(),
+                structure,
+                action,
+                text,
+                spot: translated.spot,
+                floor_spot,
+            });
+        } else {
+            if matches!(action, Action::Pick { .. }) {
+                self.held[object] = None;
+            }
+            let noticed = format!(
+                "{text} at ({:.3}, {:.3}) did not do what it should: the hand {}",
+                translated.spot.x,
+                translated.spot.y,
+                if feeling.holding { "still holds it" } else { "came up empty" }
+            );
+            record.noticed = Some(noticed.clone());
+            stop = self.failed(&text, translated.spot, None, &noticed);
+            // Whatever the estimate says next, the plan is stale.
+            self.stale = true;
+            self.plan.clear();
+        }
+        self.observation = world.observe().downsampled(self.config.filter.downsample);
+        let acted = succeeded.then_some((&action, self.config.placement_spread));
+        self.belief
+            .update(acted, self.observation.clone(), &self.held, !succeeded)?;
+        Ok(stop)
+    }
+
+    /// What went wrong with a confirmed action, as the new estimate shows: a placement that did
+    /// not land where it should.
+    fn missed(&self, expected: &Expected, estimate: &Estimate) -> Option<String> {
+        let Action::Place {
+            object,
+            destination,
+            ..
+        } = expected.action
+        else {
+            return None;
+        };
+        let wanted = match destination {
+            Destination::Table { .. } => Parent::Table,
+            Destination::On(j) => Parent::On(j),
+            Destination::In(j) => Parent::In(j),
+        };
+        let got = estimate.structure.parents[object];
+        if got == wanted || estimate.map_class() == expected.class {
+            return None;
+        }
+        let model = self.belief.model();
+        let name = |k: usize| model.objects[k].name.clone();
+        let place = match got {
+            Parent::Table => "on the table".to_string(),
+            Parent::On(k) => format!("on `{}`", name(k)),
+            Parent::In(k) => format!("in `{}`", name(k)),
+            Parent::Held(_) => "in the hand".to_string(),
+            Parent::Absent => "nowhere in view".to_string(),
+        };
+        Some(format!(
+            "{} did not land: the estimate has `{}` {place}",
+            expected.text,
+            name(object)
+        ))
+    }
+
+    /// Counts a failure of `text` at `spot`; the same failure twice at the same spot moves a
+    /// placement in a container to another spot, and gives up otherwise.
+    fn failed(
+        &mut self,
+        text: &str,
+        spot: Point2<f64>,
+        floor_spot: Option<(usize, Point2<f64>)>,
+        noticed: &str,
+    ) -> Option<Stop> {
+        self.outcome.failures_noticed += 1;
+        self.stale = true;
+        let key = format!("{text} at ({:.2}, {:.2})", spot.x, spot.y);
+        let count = self.failures.entry(key).or_insert(0);
+        *count += 1;
+        if *count < 2 {
+            return None;
+        }
+        match floor_spot {
+            Some((j, local)) if self.avoid[j].len() < 4 => {
+                self.avoid[j].push(local);
+                None
+            }
+            _ => Some(Stop::GaveUp(format!(
+                "the same action failed twice at the same spot: {noticed}"
+            ))),
+        }
+    }
+
+    fn finish(mut self, stop: Stop, steps: Vec<StepRecord>) -> RunOutcome {
+        self.outcome.finish(stop, steps);
+        self.outcome
+    }
+}
+
+impl RunOutcome {
+    fn new() -> RunOutcome {
+        RunOutcome {
+            goal_reached: false,
+            stop: Stop::GoalHolds,
+            actions: 0,
+            replans: 0,
+            looks: 0,
+            failures_noticed: 0,
+            steps: Vec::new(),
+            estimation_seconds: 0.0,
+            planning_seconds: 0.0,
+            message: String::new(),
+        }
+    }
+
+    fn finish(&mut self, stop: Stop, steps: Vec<StepRecord>) {
+        self.goal_reached = stop.reached();
+        self.message = match &stop {
+            Stop::GoalHolds => format!(
+                "the goal holds in the estimate after {} actions",
+                self.actions
+            ),
+            Stop::Refused(reason) => format!("refused, nothing done: {reason}"),
+            Stop::NoPlan(reason) => format!("stopped after {} actions: {reason}", self.actions),
+            Stop::GaveUp(reason) => format!("gave up after {} actions: {reason}", self.actions),
+        };
+        self.stop = stop;
+        self.steps = steps;
+    }
+}
+
+/// Why the goal can never be reached by any placement, before the robot moves: an object the
+/// goal puts in a container whose floor cannot take its outline, or all the objects it puts in
+/// one container together.
+pub fn refusal(task: &Task, database: &GeometryDb) -> Option<Misfit> {
+    let geometry = |name: &str| {
+        let object = task.objects.iter().find(|o| o.name == name)?;
+        database.get(&object.geometry)
+    };
+    let mut wanted: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    collect_in(&task.goal, &mut wanted);
+    for (container, objects) in &wanted {
+        let Some(floor) = geometry(container) else {
+            continue;
+        };
+        let mut outlines = Vec::new();
+        for object in objects {
+            let Some(shape) = geometry(object) else {
+                continue;
+            };
+            if let Some(misfit) = misfit(object, shape, container, floor) {
+                return Some(misfit);
+            }
+            outlines.push(shape);
+        }
+        if !pack(floor, &outlines) {
+            return Some(Misfit {
+                object: objects.join("`, `"),
+                container: container.clone(),
+                reason: "their outlines do not fit its floor together".to_string(),
+            });
+        }
+    }
+    None
+}
+
+/// The `(in x c)` atoms a goal asks for (under `and`), by container.
+fn collect_in(goal: &Formula, wanted: &mut BTreeMap<String, Vec<String>>) {
+    match goal {
+        Formula::And { formulas, .. } => formulas.iter().for_each(|f| collect_in(f, wanted)),
+        Formula::Atom(atom) if atom.predicate.as_str() == "in" && atom.args.len() == 2 => {
+            if let (crate::pddl::ast::Term::Constant(x), crate::pddl::ast::Term::Constant(c)) =
+                (&atom.args[0], &atom.args[1])
+            {
+                wanted
+                    .entry(c.as_str().to_string())
+                    .or_default()
+                    .push(x.as_str().to_string());
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Runs the agent in `world` until the goal holds in its estimate (up to identical objects), no
+/// plan exists, or it gives up. A goal no placement can reach is refused before the first look.
+pub fn run(
+    world: &mut dyn World,
+    task: &Task,
+    database: &GeometryDb,
+    config: &AgentConfig,
+    observer: &mut Observer<'_>,
+) -> Result<RunOutcome, AgentError> {
+    if let Some(misfit) = refusal(task, database) {
+        let mut outcome = RunOutcome::new();
+        outcome.finish(Stop::Refused(misfit.to_string()), Vec::new());
+        return Ok(outcome);
+    }
+    let mut agent = Agent::new(world, task, database, config)?;
+    let mut steps = Vec::new();
+    loop {
+        let turn = agent.step(world)?;
+        observer(&turn.record, &turn.observation, &turn.rendering);
+        steps.push(turn.record);
+        if let Some(stop) = turn.stop {
+            return Ok(agent.finish(stop, steps));
+        }
+    }
 }
 
 fn step_text(step: &PlanStep) -> String {

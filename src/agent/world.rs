@@ -29,12 +29,15 @@ pub enum PlaceTarget {
         /// Its geometry.
         geometry: String,
     },
-    /// Inside the container of geometry `geometry` whose base centre is at `at`.
+    /// Inside the container of geometry `geometry` whose base centre is at `at`, the object's
+    /// base centre at `spot` on its floor (a free spot the agent chose).
     In {
         /// The estimated base centre of the container.
         at: Point3<f64>,
         /// Its geometry.
         geometry: String,
+        /// Where the object's base centre goes (table frame, metres).
+        spot: Point3<f64>,
     },
 }
 
@@ -70,4 +73,9 @@ pub trait World {
     fn observe(&mut self) -> DepthImage;
     /// Executes an action; returns what proprioception reports afterwards.
     fn execute(&mut self, action: &RobotAction) -> Proprioception;
+    /// What the world reports happened since the last call, for the record (a simulator's log,
+    /// a controller's messages); the agent never decides by it. None by default.
+    fn events(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }

@@ -4,7 +4,7 @@
 use super::exit;
 use super::output::{errln, outln};
 use super::scene::{load_scene, Loaded, SceneSource};
-use apf::agent::AgentConfig;
+use apf::agent::{AgentConfig, StepRecord};
 use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_problem;
@@ -66,7 +66,8 @@ pub struct DemoRequest {
     out: PathBuf,
 }
 
-/// Runs `apf run`: 0 the goal holds in the ground truth at the end, 1 it does not, 31 bad input.
+/// Runs `apf run`: 0 the agent stopped at its goal and the goal holds in the ground truth, 1
+/// otherwise (not reached, no plan, gave up, refused — the reason printed), 31 bad input.
 pub fn run(request: &Request) -> u8 {
     let Loaded {
         scene,
@@ -206,6 +207,7 @@ fn execute(
     progress.set_message("observing and estimating…");
     let mut tiles: Vec<(DepthImage, DepthImage)> = Vec::new();
     let mut write_failure: Option<String> = None;
+    let mut steps: Vec<StepRecord> = Vec::new();
     let result = trial(
         scene,
         domain,
@@ -214,38 +216,21 @@ fn execute(
         sim,
         &agent,
         &mut |record, observed, estimate| {
-            let action = record.action.as_deref().unwrap_or("(goal holds)");
-            let line = format!(
-                "step {}: estimate p = {:.3}{} ({} iterations, {:.2} s){} → {}{}",
-                record.step,
-                record.probability,
-                if record.converged {
-                    ""
+            let mut lines = vec![step_line(record)];
+            lines.extend(record.noticed.iter().map(|n| format!("  noticed: {n}")));
+            lines.extend(record.events.iter().map(|e| format!("  world: {e}")));
+            for line in lines {
+                if progress.is_hidden() {
+                    outln!("{line}");
                 } else {
-                    ", not converged"
-                },
-                record.iterations,
-                record.estimation_seconds,
-                if record.replanned {
-                    " — the world departed from the plan: replanned"
-                } else {
-                    ""
-                },
-                action,
-                match record.action_succeeded {
-                    Some(false) => " ✗ (failed)",
-                    _ => "",
+                    progress.println(line);
                 }
-            );
-            if progress.is_hidden() {
-                outln!("{line}");
-            } else {
-                progress.println(line);
             }
             progress.set_message(format!(
                 "step {}: observing and estimating…",
                 record.step + 1
             ));
+            steps.push(record.clone());
             if let Some(dir) = out {
                 let save = observed
                     .write_preview(&dir.join(format!("step-{:02}-observed.png", record.step)))
@@ -253,9 +238,11 @@ fn execute(
                         estimate.write_preview(
                             &dir.join(format!("step-{:02}-estimate.png", record.step)),
                         )
-                    });
+                    })
+                    .map_err(|e| e.to_string())
+                    .and_then(|_| write_partial_timeline(dir, scene, options, &steps));
                 if let Err(error) = save {
-                    write_failure.get_or_insert(error.to_string());
+                    write_failure.get_or_insert(error);
                 }
             }
             tiles.push((observed.clone(), estimate.clone()));
@@ -282,25 +269,86 @@ fn execute(
         }
         outln!("report: {}", dir.display());
     }
-    if result.goal_in_truth {
+    if result.succeeded() {
         exit::SUCCESS
     } else {
         exit::INVALID
     }
 }
 
+/// One line a step: what the agent believed and what it did.
+fn step_line(record: &StepRecord) -> String {
+    let action = match (&record.action, record.goal_holds) {
+        (Some(action), _) => action.clone(),
+        (None, true) => "the goal holds in the estimate".to_string(),
+        (None, false) => "stops".to_string(),
+    };
+    format!(
+        "step {}: estimate p = {:.3}{} ({} iterations{}, {:.2} s){} → {}{}",
+        record.step,
+        record.probability,
+        if record.converged { "" } else { ", not converged" },
+        record.iterations,
+        match record.looks {
+            0 => String::new(),
+            n => format!(", looked again {n}×"),
+        },
+        record.estimation_seconds,
+        if record.replanned {
+            " — the world departed from the plan: replanned"
+        } else {
+            ""
+        },
+        action,
+        match record.action_succeeded {
+            Some(false) => " ✗ (failed)",
+            _ => "",
+        }
+    )
+}
+
+/// The run's settings, for the report.
+fn settings(scene: &Scene, options: &WorldOptions) -> serde_json::Value {
+    serde_json::json!({
+        "problem": scene.name,
+        "seed": options.seed,
+        "failure_rate": options.failure_rate,
+        "placement_noise_mm": options.placement_noise,
+    })
+}
+
+/// timeline.json while the run goes on: the steps so far, so a killed run leaves what it did.
+fn write_partial_timeline(
+    dir: &Path,
+    scene: &Scene,
+    options: &WorldOptions,
+    steps: &[StepRecord],
+) -> Result<(), String> {
+    let mut summary = settings(scene, options);
+    summary["finished"] = serde_json::Value::Bool(false);
+    let timeline = serde_json::json!({ "summary": summary, "steps": steps });
+    let text = serde_json::to_string_pretty(&timeline).map_err(|e| e.to_string())?;
+    let path = dir.join("timeline.json");
+    apf::atomic_write::write_atomic(&path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 fn print_summary(result: &TrialResult) {
     let outcome = &result.outcome;
     outln!("{}", outcome.message);
-    for event in &result.events {
-        outln!("  world: {event}");
-    }
+    let failing = if result.failing_in_truth.is_empty() {
+        String::new()
+    } else {
+        format!(" (failing: {})", result.failing_in_truth.join(" "))
+    };
     outln!(
-        "goal in the ground truth: {}; {} actions ({} at least), {} replans; {:.2} s ({:.2} s estimating, {:.3} s planning)",
+        "goal in the ground truth: {}{failing}; {} actions ({} at least, identical objects interchangeable), {} replans, {} looks again, {} failures noticed; {:.2} s ({:.2} s estimating, {:.3} s planning)",
         if result.goal_in_truth { "reached" } else { "NOT reached" },
         outcome.actions,
         result.fewest_actions.map_or("?".into(), |n| n.to_string()),
         outcome.replans,
+        outcome.looks,
+        outcome.failures_noticed,
         result.seconds,
         outcome.estimation_seconds,
         outcome.planning_seconds
@@ -319,22 +367,31 @@ fn write_report(
         apf::atomic_write::write_atomic(&dir.join(name), text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
     };
-    let summary = serde_json::json!({
-        "problem": scene.name,
-        "seed": options.seed,
-        "failure_rate": options.failure_rate,
-        "placement_noise_mm": options.placement_noise,
+    let mut summary = settings(scene, options);
+    let extra = serde_json::json!({
+        "finished": true,
+        "succeeded": result.succeeded(),
+        "stop": result.outcome.stop,
         "goal_in_truth": result.goal_in_truth,
         "goal_in_estimate": result.outcome.goal_reached,
+        "failing_in_truth": result.failing_in_truth,
+        "truth_start": result.truth_start,
+        "truth_end": result.truth_end,
+        "estimate_end": result.outcome.steps.last().map(|s| s.axioms.clone()),
         "actions": result.outcome.actions,
         "fewest_actions": result.fewest_actions,
         "replans": result.outcome.replans,
+        "looks": result.outcome.looks,
+        "failures_noticed": result.outcome.failures_noticed,
         "seconds": result.seconds,
         "estimation_seconds": result.outcome.estimation_seconds,
         "planning_seconds": result.outcome.planning_seconds,
         "message": result.outcome.message,
         "events": result.events,
     });
+    if let (Some(summary), Some(extra)) = (summary.as_object_mut(), extra.as_object()) {
+        summary.extend(extra.clone());
+    }
     write(
         "summary.json",
         serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?,

@@ -328,6 +328,30 @@ impl Belief {
         self.graphs = merged;
     }
 
+    /// One turn of the filter after the robot acted: the action's prediction (`acted`, with its
+    /// placement spread in metres; `None` when it failed or nothing was done), the new
+    /// observation, the hypotheses brought in line with proprioception (`held`, as
+    /// [`Belief::refresh`]), and — when the world contradicted the belief — every graph's
+    /// particles started afresh. The order is the filter's to keep: graphs that enter on refresh
+    /// start from the new image.
+    pub fn update(
+        &mut self,
+        acted: Option<(&Action, f64)>,
+        observation: DepthImage,
+        held: &[Option<usize>],
+        contradicted: bool,
+    ) -> Result<(), LikelihoodError> {
+        if let Some((action, spread)) = acted {
+            self.predict(action, spread);
+        }
+        self.observe(observation)?;
+        self.refresh(held);
+        if contradicted {
+            self.restart();
+        }
+        Ok(())
+    }
+
     /// Takes a new observation (after an action): measures every particle against it and
     /// restarts the diffusion's annealing from half its starting σ.
     pub fn observe(&mut self, observation: DepthImage) -> Result<(), LikelihoodError> {

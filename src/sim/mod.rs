@@ -64,6 +64,8 @@ pub struct SimWorld {
     observations: usize,
     /// What happened, action by action, for the report.
     pub events: Vec<String>,
+    /// The events since [`World::events`] last took them.
+    pending: Vec<String>,
 }
 
 /// How far (metres) a commanded grasp point may be from an object's true base centre.
@@ -91,6 +93,7 @@ impl SimWorld {
             config,
             observations: 0,
             events: Vec::new(),
+            pending: Vec::new(),
         })
     }
 
@@ -126,6 +129,12 @@ impl SimWorld {
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(id, _)| id)
+    }
+
+    fn event(&mut self, text: impl Into<String>) {
+        let text = text.into();
+        self.events.push(text.clone());
+        self.pending.push(text);
     }
 
     fn noise(&mut self) -> (f64, f64) {
@@ -190,10 +199,20 @@ impl SimWorld {
                     None => (table, Relation::On, Pose2::new(at.x + dx, at.y + dy, 0.0)),
                 }
             }
-            PlaceTarget::In { at, geometry } => match self.object_at(at, geometry) {
-                Some(container) => (container, Relation::In, Pose2::new(dx, dy, 0.0)),
-                None => (table, Relation::On, Pose2::new(at.x + dx, at.y + dy, 0.0)),
-            },
+            PlaceTarget::In { at, geometry, spot } => {
+                let found = self.object_at(at, geometry).and_then(|container| {
+                    let frame = self.truth.world_pose(container, &self.database)?;
+                    Some((container, frame.inverse_transform_point(spot)))
+                });
+                match found {
+                    Some((container, local)) => (
+                        container,
+                        Relation::In,
+                        Pose2::new(local.x + dx, local.y + dy, 0.0),
+                    ),
+                    None => (table, Relation::On, Pose2::new(spot.x + dx, spot.y + dy, 0.0)),
+                }
+            }
         };
         if self.truth.move_to(id, parent, relation, pose).is_err() {
             return false;
@@ -201,9 +220,20 @@ impl SimWorld {
         let supported = crate::scene::violations(&self.truth, &self.database, &Default::default()).iter().all(|v| {
             !matches!(v, crate::scene::Violation::NotSupported { object, .. } | crate::scene::Violation::NotInside { object, .. } if object == self.truth.name(id))
         });
+        let landed = match relation {
+            Relation::In => format!("in `{}`", self.truth.name(parent)),
+            _ if parent == table => "on the table".to_string(),
+            _ => format!("on `{}`", self.truth.name(parent)),
+        };
+        let name = self.truth.name(id).to_string();
         if !supported || self.collides(id) {
             // It does not stay there: it tumbles to a free spot on the table.
             self.drop_somewhere(id);
+            self.event(format!(
+                "placed `{name}` {landed}: it did not stay there and fell to the table"
+            ));
+        } else {
+            self.event(format!("placed `{name}` {landed}"));
         }
         true
     }
@@ -236,13 +266,12 @@ impl World for SimWorld {
                 if self.collides(id) {
                     // Its scripted spot is taken: it appears at a free one.
                     self.drop_somewhere(id);
-                    self.events.push(format!(
+                    self.event(format!(
                         "observation {step}: `{}` appears (its scripted spot was taken: elsewhere)",
                         surprise.name
                     ));
                 } else {
-                    self.events
-                        .push(format!("observation {step}: `{}` appears", surprise.name));
+                    self.event(format!("observation {step}: `{}` appears", surprise.name));
                 }
             }
         }
@@ -258,6 +287,10 @@ impl World for SimWorld {
         )
     }
 
+    fn events(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.pending)
+    }
+
     fn execute(&mut self, action: &RobotAction) -> Proprioception {
         match action {
             RobotAction::Pick { at, geometry } => {
@@ -265,14 +298,14 @@ impl World for SimWorld {
                     return Proprioception { holding: false };
                 };
                 if self.held().is_some() {
-                    self.events.push("pick refused: the hand is full".into());
+                    self.event("pick refused: the hand is full");
                     return Proprioception { holding: true };
                 }
                 let Some(id) = self
                     .object_at(at, geometry)
                     .filter(|id| self.truth.is_clear(*id))
                 else {
-                    self.events.push(format!(
+                    self.event(format!(
                         "pick of a {geometry} at ({:.3}, {:.3}) found nothing to grasp",
                         at.x, at.y
                     ));
@@ -284,7 +317,7 @@ impl World for SimWorld {
                     .random_bool(self.config.failure_rate.clamp(0.0, 1.0))
                 {
                     self.drop_somewhere(id);
-                    self.events.push(format!(
+                    self.event(format!(
                         "grasp of `{name}` failed: it dropped to a free spot"
                     ));
                     return Proprioception { holding: false };
@@ -292,19 +325,17 @@ impl World for SimWorld {
                 let moved = self
                     .truth
                     .move_to(id, robot, Relation::Has, Pose2::default());
-                self.events.push(format!("picked `{name}`"));
+                self.event(format!("picked `{name}`"));
                 Proprioception {
                     holding: moved.is_ok(),
                 }
             }
             RobotAction::Place { target } => {
                 let Some(id) = self.held() else {
-                    self.events.push("place with an empty hand".into());
+                    self.event("place with an empty hand");
                     return Proprioception { holding: false };
                 };
-                let name = self.truth.name(id).to_string();
                 let placed = self.place(id, target);
-                self.events.push(format!("placed `{name}`"));
                 Proprioception { holding: !placed }
             }
         }

@@ -1,0 +1,240 @@
+//! Where a held object can go: its real outline against a container's free floor. An object fits
+//! in a container when its footprint lies inside the inner floor with room to spare; a free spot
+//! keeps clear of the walls and of what already lies there. The planner is offered `place-in`
+//! only where the object fits beside the container's other contents ([`fits_domain`] adds the
+//! static `fits` precondition), and a goal that needs an object in a container it cannot fit in
+//! is refused before the robot moves ([`Misfit`]).
+
+use crate::geometry::{Geometry, Rect2};
+use crate::pddl::ast::{
+    Atom, Domain, Formula, InitElement, Name, PredicateDeclaration, Problem, Span, Term,
+};
+use nalgebra::{Point2, Rotation2, Vector2};
+
+/// The gap kept between an object and a container's wall (metres): placement noise is 2 mm.
+pub const WALL_MARGIN: f64 = 0.004;
+/// The gap kept between two objects on a container's floor (metres).
+pub const OBJECT_GAP: f64 = 0.006;
+/// The grid step over a floor (metres).
+const STEP: f64 = 0.0025;
+
+/// An object lying on a container's floor, in the floor's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Occupant {
+    /// Its footprint's bounding rectangle in the floor's frame.
+    pub outline: Rect2,
+}
+
+impl Occupant {
+    /// An object of `geometry` at `(x, y, yaw)` in the floor's frame.
+    pub fn new(geometry: &Geometry, x: f64, y: f64, yaw: f64) -> Occupant {
+        let rotation = Rotation2::new(yaw);
+        let mut half = Vector2::zeros();
+        for corner in geometry.footprint.corners() {
+            half = half.sup(&(rotation * corner.coords).abs());
+        }
+        let centre = Point2::new(x, y) + rotation * geometry.footprint.centre.coords;
+        Occupant {
+            outline: Rect2::new(centre, half),
+        }
+    }
+}
+
+/// Why an object cannot go in a container, for people.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("`{object}` does not fit in `{container}`: {reason}")]
+pub struct Misfit {
+    /// The object.
+    pub object: String,
+    /// The container.
+    pub container: String,
+    /// What is in the way.
+    pub reason: String,
+}
+
+/// Whether an object of `object`'s outline fits on the empty floor of `container`.
+pub fn fits(object: &Geometry, container: &Geometry) -> bool {
+    free_spot(object, container, &[], &[]).is_some()
+}
+
+/// Why `object` (named `name`) can never lie in `container` (named `container_name`), `None`
+/// when it fits the empty floor.
+pub fn misfit(
+    name: &str,
+    object: &Geometry,
+    container_name: &str,
+    container: &Geometry,
+) -> Option<Misfit> {
+    if fits(object, container) {
+        return None;
+    }
+    let reason = match &container.cavity {
+        Some(floor) => format!(
+            "its {:.1} x {:.1} cm outline is larger than the {:.1} x {:.1} cm inner floor \
+             (less {:.0} mm clear of each wall)",
+            object.size.x * 100.0,
+            object.size.y * 100.0,
+            floor.area.half.x * 200.0,
+            floor.area.half.y * 200.0,
+            WALL_MARGIN * 1000.0
+        ),
+        None => "it is not a container".to_string(),
+    };
+    Some(Misfit {
+        object: name.to_string(),
+        container: container_name.to_string(),
+        reason,
+    })
+}
+
+/// A spot on `container`'s floor (its support frame: the floor's centre) where `object` lies clear of the walls, of every
+/// occupant and of the `avoid` spots (3 cm), or `None`. Spots near the floor's edge come first
+/// (they leave the middle free for the next object), then the roomier.
+pub fn free_spot(
+    object: &Geometry,
+    container: &Geometry,
+    occupants: &[Occupant],
+    avoid: &[Point2<f64>],
+) -> Option<Point2<f64>> {
+    let floor = container.cavity.as_ref()?;
+    let own = Occupant::new(object, 0.0, 0.0, 0.0).outline;
+    let room = floor.area.half - own.half - Vector2::repeat(WALL_MARGIN);
+    if room.x < 0.0 || room.y < 0.0 {
+        return None;
+    }
+    let steps = |r: f64| (r / STEP).floor() as i64;
+    let (nx, ny) = (steps(room.x), steps(room.y));
+    let mut best: Option<(Point2<f64>, f64)> = None;
+    for i in -nx..=nx {
+        for j in -ny..=ny {
+            let centre = Point2::new(i as f64 * STEP, j as f64 * STEP);
+            let outline = Rect2::new(centre + own.centre.coords, own.half);
+            let clearance = occupants
+                .iter()
+                .map(|o| gap(&outline, &o.outline))
+                .fold(f64::INFINITY, f64::min);
+            if clearance < OBJECT_GAP {
+                continue;
+            }
+            if avoid.iter().any(|a| (a - centre).norm() < 0.03) {
+                continue;
+            }
+            let score = centre.coords.norm() + 0.5 * clearance.min(0.03);
+            if best.is_none_or(|(_, s)| score > s + 1e-12) {
+                best = Some((centre, score));
+            }
+        }
+    }
+    best.map(|(p, _)| p)
+}
+
+/// The gap between two axis-aligned rectangles (negative when they overlap).
+fn gap(a: &Rect2, b: &Rect2) -> f64 {
+    let d = (a.centre - b.centre).abs() - a.half - b.half;
+    if d.x > 0.0 && d.y > 0.0 {
+        d.norm()
+    } else {
+        d.x.max(d.y)
+    }
+}
+
+/// Whether all of `objects` fit together on `container`'s empty floor (the largest first, each
+/// at the spot [`free_spot`] gives).
+pub fn pack(container: &Geometry, objects: &[&Geometry]) -> bool {
+    let mut order: Vec<&Geometry> = objects.to_vec();
+    order.sort_by(|a, b| b.footprint.area().total_cmp(&a.footprint.area()));
+    let mut occupants = Vec::new();
+    for object in order {
+        match free_spot(object, container, &occupants, &[]) {
+            Some(spot) => occupants.push(Occupant::new(object, spot.x, spot.y, 0.0)),
+            None => return false,
+        }
+    }
+    true
+}
+
+/// The predicate `place-in` gains: `(fits ?x ?c)`, the object fits beside what the container
+/// holds.
+pub const FITS: &str = "fits";
+
+/// `domain` with `place-in` asking `(fits ?x ?c)` of its object and container; unchanged when it
+/// has no `place-in` of two or more parameters.
+pub fn fits_domain(domain: &Domain) -> Domain {
+    let mut domain = domain.clone();
+    let Some(action) = domain
+        .actions
+        .iter_mut()
+        .find(|a| a.name.as_str() == "place-in")
+    else {
+        return domain;
+    };
+    let n = action.parameters.len();
+    if n < 2 || domain.predicates.iter().any(|p| p.name.as_str() == FITS) {
+        return domain;
+    }
+    let parameters = action.parameters[n - 2..].to_vec();
+    let fits = Formula::Atom(Atom::new(
+        Name::new(FITS),
+        parameters
+            .iter()
+            .map(|p| Term::Variable(p.item.clone()))
+            .collect(),
+    ));
+    action.precondition = Some(match action.precondition.take() {
+        Some(Formula::And { mut formulas, span }) => {
+            formulas.push(fits);
+            Formula::And { formulas, span }
+        }
+        Some(other) => Formula::and(vec![other, fits]),
+        None => fits,
+    });
+    domain.predicates.push(PredicateDeclaration {
+        name: Name::new(FITS),
+        parameters,
+        span: Span::default(),
+    });
+    domain
+}
+
+/// `problem` with a `(fits x c)` fact for each pair given.
+pub fn with_fits(problem: &Problem, pairs: &[(String, String)]) -> Problem {
+    let mut problem = problem.clone();
+    for (object, container) in pairs {
+        problem.init.push(InitElement::Atom(Atom::new(
+            Name::new(FITS),
+            vec![Name::new(object.as_str()), Name::new(container.as_str())],
+        )));
+    }
+    problem
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::GeometryDb;
+
+    #[test]
+    fn two_blocks_fit_in_the_bowl_and_the_toothpaste_box_does_not() {
+        let database = GeometryDb::bundled();
+        let (block, bowl, colgate) = (
+            database.get("block-6cm").expect("block"),
+            database.get("bowl-16cm").expect("bowl"),
+            database.get("colgate-box").expect("colgate"),
+        );
+        assert!(fits(block, bowl));
+        assert!(pack(bowl, &[block, block]));
+        assert!(!fits(colgate, bowl));
+        assert!(misfit("colgate", colgate, "bowl", bowl)
+            .expect("a misfit")
+            .to_string()
+            .contains("19.0 x 4.5 cm"));
+        // A block in the middle leaves no room for another beside it.
+        let middle = [Occupant::new(block, 0.0, 0.0, 0.0)];
+        assert_eq!(free_spot(block, bowl, &middle, &[]), None);
+        // A block at the edge does.
+        let spot = free_spot(block, bowl, &[], &[]).expect("room");
+        let first = [Occupant::new(block, spot.x, spot.y, 0.0)];
+        let second = free_spot(block, bowl, &first, &[]).expect("room for a second");
+        assert!((second - spot).norm() > 0.06);
+    }
+}
