@@ -1,73 +1,87 @@
-//! The agent's evaluation tables: every scene in `problems/` with its goal over many seeds —
-//! with Kinect noise and no failures, with a 20% grasp failure rate, and with a bowl appearing
-//! mid-task.
+//! The agent's evaluation: every task of `apf::eval::agent::TASKS` (3–6 objects, every goal kind,
+//! identical blocks, bowls with something inside) under three conditions — Kinect noise alone,
+//! a 20% grasp failure rate, a block appearing before the second observation — with the verdict
+//! judged in the ground truth up to identical objects. Prints markdown tables and writes one
+//! JSON line per run to `benches/results/agent-trials.jsonl`.
 //!
-//! `cargo run --release --example evaluate_agent -- [SEEDS]` (default 20).
+//! `cargo run --release --example evaluate_agent -- [SEEDS] [--problems]` (default 1 seed a
+//! task; `--problems` runs the scenes of `problems/` instead).
 
 use apf::agent::AgentConfig;
-use apf::eval::agent::{trial, TrialResult};
+use apf::eval::agent::{tasks, trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
-use apf::scene::{read_scene, Pose2, BUNDLED_DOMAIN};
+use apf::scene::{read_scene, Pose2, Scene, BUNDLED_DOMAIN};
 use apf::sensor::Camera;
 use apf::sim::{SimConfig, Surprise};
+use std::io::Write;
 
-fn main() {
-    let seeds: u64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(20);
-    let database = GeometryDb::bundled();
-    let domain = parse_domain(BUNDLED_DOMAIN).expect("the bundled domain parses");
+type Condition = (&'static str, fn(u64) -> SimConfig);
+
+const CONDITIONS: [Condition; 3] = [
+    ("Kinect noise, no failures", |seed| SimConfig {
+        seed,
+        ..SimConfig::default()
+    }),
+    ("grasp failure rate 0.2", |seed| SimConfig {
+        seed,
+        failure_rate: 0.2,
+        ..SimConfig::default()
+    }),
+    ("a block appears before the 2nd observation", |seed| SimConfig {
+        seed,
+        surprises: vec![Surprise {
+            step: 1,
+            name: "newblock".into(),
+            geometry: "block-6cm".into(),
+            pose: Pose2::new(0.22, 0.16, 0.0),
+        }],
+        ..SimConfig::default()
+    }),
+];
+
+fn problem_scenes(database: &GeometryDb) -> Vec<Scene> {
     let mut paths: Vec<_> = std::fs::read_dir("problems")
         .expect("problems/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
         .collect();
     paths.sort();
-    let scenes: Vec<_> = paths
+    paths
         .iter()
         .map(|p| {
-            read_scene(
-                &apf::pddl::parse_problem(&std::fs::read_to_string(p).expect("readable"))
-                    .expect("parses"),
-                &database,
-            )
-            .expect("a scene")
+            let text = std::fs::read_to_string(p).expect("readable");
+            read_scene(&apf::pddl::parse_problem(&text).expect("parses"), database)
+                .expect("a scene")
         })
-        .collect();
-    type Condition = (&'static str, fn(u64) -> SimConfig);
-    let conditions: [Condition; 3] = [
-        ("Kinect noise, no failures", |seed| SimConfig {
-            seed,
-            ..SimConfig::default()
-        }),
-        ("grasp failure rate 0.2", |seed| SimConfig {
-            seed,
-            failure_rate: 0.2,
-            ..SimConfig::default()
-        }),
-        ("a bowl appears before the 2nd observation", |seed| {
-            SimConfig {
-                seed,
-                surprises: vec![Surprise {
-                    step: 1,
-                    name: "newbowl".into(),
-                    geometry: "bowl-16cm".into(),
-                    pose: Pose2::new(0.2, 0.15, 0.0),
-                }],
-                ..SimConfig::default()
-            }
-        }),
-    ];
-    for (label, make) in conditions {
-        println!("\n{label}\n");
-        println!("| scene | goal reached (truth) | minimal actions | median actions (fewest) | replans | median time |");
-        println!("|---|---:|---:|---:|---:|---:|");
-        for scene in &scenes {
+        .collect()
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let seeds: u64 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(1);
+    let database = GeometryDb::bundled();
+    let domain = parse_domain(BUNDLED_DOMAIN).expect("the bundled domain parses");
+    let scenes = if args.iter().any(|a| a == "--problems") {
+        problem_scenes(&database)
+    } else {
+        tasks(&database).expect("the evaluation tasks are scenes")
+    };
+    let mut log = std::fs::File::create("benches/results/agent-trials.jsonl").expect("writable");
+    for (label, make) in CONDITIONS {
+        println!("\n### {label}\n");
+        println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks | failures noticed | max time | stop |");
+        println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+        let mut all: Vec<TrialResult> = Vec::new();
+        for (index, scene) in scenes.iter().enumerate() {
             let results: Vec<TrialResult> = (0..seeds)
-                .map(|seed| {
-                    trial(
+                .map(|s| {
+                    let seed = index as u64 * 100 + s;
+                    let result = trial(
                         scene,
                         &domain,
                         &database,
@@ -76,28 +90,63 @@ fn main() {
                         &AgentConfig::seeded(seed),
                         &mut |_, _, _| {},
                     )
-                    .expect("runs")
+                    .expect("runs");
+                    let line = serde_json::json!({
+                        "task": scene.name, "condition": label, "seed": seed,
+                        "succeeded": result.succeeded(), "minimal": result.minimal(),
+                        "actions": result.outcome.actions, "fewest": result.fewest_actions,
+                        "replans": result.outcome.replans, "looks": result.outcome.looks,
+                        "failures_noticed": result.outcome.failures_noticed,
+                        "seconds": result.seconds, "stop": result.outcome.stop,
+                        "failing_in_truth": result.failing_in_truth,
+                        "events": result.events,
+                    });
+                    writeln!(log, "{line}").expect("writable");
+                    result
                 })
                 .collect();
-            let reached = results.iter().filter(|r| r.goal_in_truth).count();
-            let minimal = results
-                .iter()
-                .filter(|r| r.goal_in_truth && Some(r.outcome.actions) == r.fewest_actions)
-                .count();
+            let count = |f: fn(&TrialResult) -> bool| results.iter().filter(|r| f(r)).count();
             let mut actions: Vec<usize> = results.iter().map(|r| r.outcome.actions).collect();
             actions.sort();
-            let replans: usize = results.iter().map(|r| r.outcome.replans).sum();
-            let mut times: Vec<f64> = results.iter().map(|r| r.seconds).collect();
-            times.sort_by(f64::total_cmp);
+            let max_time = results.iter().map(|r| r.seconds).fold(0.0, f64::max);
+            let stops: Vec<String> = results
+                .iter()
+                .filter(|r| !r.succeeded())
+                .map(|r| r.outcome.message.clone())
+                .collect();
             println!(
-                "| {} | {reached}/{seeds} | {minimal}/{seeds} | {} ({}) | {replans} | {:.2} s |",
+                "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} | {} | {:.1} s | {} |",
                 scene.name,
+                scene.graph.object_count(),
+                count(TrialResult::succeeded),
+                count(TrialResult::minimal),
                 actions[actions.len() / 2],
                 results[0]
                     .fewest_actions
                     .map_or("?".into(), |n| n.to_string()),
-                times[times.len() / 2]
+                results.iter().map(|r| r.outcome.replans).sum::<usize>(),
+                results.iter().map(|r| r.outcome.looks).sum::<usize>(),
+                results
+                    .iter()
+                    .map(|r| r.outcome.failures_noticed)
+                    .sum::<usize>(),
+                max_time,
+                stops.join("; ").replace('|', "/")
             );
+            all.extend(results);
         }
+        let n = all.len();
+        let reached = all.iter().filter(|r| r.succeeded()).count();
+        let minimal = all.iter().filter(|r| r.minimal()).count();
+        let mut times: Vec<f64> = all.iter().map(|r| r.seconds).collect();
+        times.sort_by(f64::total_cmp);
+        println!(
+            "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s.**",
+            100.0 * reached as f64 / n as f64,
+            100.0 * minimal as f64 / n as f64,
+            quantile(&times, 0.5),
+            quantile(&times, 0.9),
+            quantile(&times, 1.0)
+        );
     }
 }

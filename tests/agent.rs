@@ -1,12 +1,15 @@
 //! The closed loop in the simulated world: every scene reaches its goal in the ground truth,
 //! with the fewest actions when nothing goes wrong; through replanning when grasps fail or an
-//! object appears mid-task; and `apf demo` reaches the goal. (Full tables over 20 seeds:
-//! `cargo run --release --example evaluate_agent`.)
+//! object appears mid-task; goals that hold up to identical blocks take no action; a placement in
+//! a bowl beside what lies there lands; a goal no placement reaches is refused at once; a killed
+//! run leaves its timeline; and `apf demo` reaches the goal. (The evaluation over 34 tasks and
+//! three conditions: `cargo run --release --example evaluate_agent`.)
 
 mod common;
 
 use apf::agent::AgentConfig;
-use apf::eval::agent::{trial, TrialResult};
+use apf::eval::agent::{task_scene, tasks, trial, TrialResult, MISFIT_TASK, TASKS};
+use apf::scene::Scene;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::{Pose2, BUNDLED_DOMAIN};
@@ -15,10 +18,14 @@ use apf::sim::{SimConfig, Surprise};
 use common::problem_scene;
 
 fn run(name: &str, sim: SimConfig) -> TrialResult {
+    run_scene(&problem_scene(name), sim)
+}
+
+fn run_scene(scene: &Scene, sim: SimConfig) -> TrialResult {
     let domain = parse_domain(BUNDLED_DOMAIN).expect("parses");
     let seed = sim.seed;
     trial(
-        &problem_scene(name),
+        scene,
         &domain,
         &GeometryDb::bundled(),
         Camera::kinect_pr2(),
@@ -205,4 +212,105 @@ fn run_reports_bad_input() {
     assert_eq!(code, 2, "{stderr}");
     let (code, _) = apf(&["run", "problems/two-blocks-stacked.pddl"]);
     assert_eq!(code, 0);
+}
+
+fn task(name: &str) -> Scene {
+    let line = TASKS
+        .lines()
+        .chain([MISFIT_TASK])
+        .find(|l| l.starts_with(&format!("{name} ")))
+        .expect("a task of that name");
+    task_scene(line, &GeometryDb::bundled()).expect("a scene")
+}
+
+#[test]
+fn every_evaluation_task_is_a_valid_scene() {
+    let database = GeometryDb::bundled();
+    let scenes = tasks(&database).expect("scenes");
+    assert!(scenes.len() >= 30, "{} tasks", scenes.len());
+    for scene in &scenes {
+        let violations = apf::scene::violations(&scene.graph, &database, &Default::default());
+        assert!(violations.is_empty(), "{}: {violations:?}", scene.name);
+        let objects = scene.graph.object_count();
+        assert!((3..=6).contains(&objects), "{}: {objects} objects", scene.name);
+    }
+}
+
+#[test]
+fn a_goal_that_holds_up_to_identical_objects_takes_no_actions() {
+    // (on b2 colgate) where b1 lies on the box: the blocks cannot be told apart.
+    for name in ["holds-up-to-identical", "swap-identical-stack"] {
+        let result = run_scene(&task(name), SimConfig::default());
+        assert!(result.succeeded(), "{name}: {}", result.outcome.message);
+        assert_eq!(result.outcome.actions, 0, "{name}: {:?}", result.events);
+        assert_eq!(result.fewest_actions, Some(0), "{name}");
+    }
+}
+
+#[test]
+fn a_placement_into_a_bowl_holding_an_object_lands_on_the_free_floor() {
+    let result = run_scene(&task("second-block-in-bowl"), SimConfig::default());
+    assert!(result.succeeded(), "{}; {:?}", result.outcome.message, result.events);
+    assert_eq!(result.outcome.actions, 2, "{:?}", result.events);
+    assert_eq!(result.outcome.failures_noticed, 0, "{:?}", result.events);
+    assert!(
+        result.events.iter().any(|e| e == "placed `b2` in `bowl`"),
+        "{:?}",
+        result.events
+    );
+    assert!(result.truth_end.contains("(in b1 bowl)") && result.truth_end.contains("(in b2 bowl)"));
+}
+
+#[test]
+fn the_box_into_the_bowl_exits_1_at_once_naming_the_misfit() {
+    let database = GeometryDb::bundled();
+    let scene = task("colgate-in-bowl");
+    let dir = std::env::temp_dir().join(format!("apf-misfit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("colgate-in-bowl.pddl");
+    let problem = apf::scene::write_problem(&scene, &database, apf::scene::PoseFluents::Include);
+    std::fs::write(&path, apf::pddl::print_problem(&problem)).expect("written");
+    let start = std::time::Instant::now();
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_apf"))
+        .arg("run")
+        .arg(&path)
+        .output()
+        .expect("apf runs");
+    let seconds = start.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(output.status.code(), Some(1), "{stdout}");
+    assert!(seconds < 1.0, "{seconds:.2} s");
+    assert!(
+        stdout.contains("`colgate` does not fit in `bowl`") && stdout.contains("19.0 x 4.5 cm"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("0 actions"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_run_leaves_a_valid_timeline() {
+    let dir = std::env::temp_dir().join(format!("apf-killed-{}", std::process::id()));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_apf"))
+        .args(["run", "problems/three-stacked.pddl", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("apf runs");
+    let timeline = dir.join("timeline.json");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !timeline.is_file() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().expect("killed");
+    let _ = child.wait();
+    let text = std::fs::read_to_string(&timeline).expect("timeline.json written");
+    let timeline: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+    let steps = timeline["steps"].as_array().expect("steps");
+    assert!(!steps.is_empty());
+    assert_eq!(steps[0]["step"], 0);
+    assert!(steps[0]["plan"].as_array().is_some_and(|p| !p.is_empty()));
+    assert_eq!(timeline["summary"]["finished"], false);
+    let _ = std::fs::remove_dir_all(&dir);
 }

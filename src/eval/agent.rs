@@ -3,6 +3,8 @@
 
 use crate::agent::goal::{failing_facts, fewest_actions, holds_up_to_identical};
 use crate::agent::identical::{classes, variants};
+use crate::agent::placement::{fits, fits_domain, with_fits};
+use crate::scene::SceneGraph;
 use crate::agent::{run, AgentConfig, AgentError, Observer, RunOutcome, Task};
 use crate::filter::{known_objects, KnownObject};
 use crate::geometry::GeometryDb;
@@ -86,7 +88,12 @@ pub fn trial(
     };
     let goals = variants(&scene.goal, &classes(&known_objects(&scene.graph)));
     let start_problem = write_problem(scene, database, PoseFluents::Omit);
-    let fewest = fewest_actions(domain, &start_problem, &goals);
+    // Counted as the agent plans: place-in only where the outline fits the empty floor.
+    let fewest = fewest_actions(
+        &fits_domain(domain),
+        &with_fits(&start_problem, &outline_fits(&scene.graph, database)),
+        &goals,
+    );
     let mut world = SimWorld::new(scene.graph.clone(), database.clone(), camera, sim)?;
     let start = Instant::now();
     let outcome = run(&mut world, &task, database, agent, observer)?;
@@ -111,6 +118,23 @@ pub fn trial(
     })
 }
 
+/// The (object, container) pairs of a scene where the object's outline fits the container's
+/// empty floor.
+fn outline_fits(graph: &SceneGraph, database: &GeometryDb) -> Vec<(String, String)> {
+    let shape = |id| graph.geometry_name(id).and_then(|g| database.get(g));
+    let mut pairs = Vec::new();
+    for c in graph.objects() {
+        for x in graph.objects().filter(|x| *x != c) {
+            if let (Some(object), Some(container)) = (shape(x), shape(c)) {
+                if container.is_container() && fits(object, container) {
+                    pairs.push((graph.name(x).to_string(), graph.name(c).to_string()));
+                }
+            }
+        }
+    }
+    pairs
+}
+
 /// A problem's initial state, one fact a line, geometry facts left out.
 fn init_text(problem: &crate::pddl::ast::Problem) -> String {
     problem
@@ -120,4 +144,127 @@ fn init_text(problem: &crate::pddl::ast::Problem) -> String {
         .filter(|e| !e.starts_with("(geometry "))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The agent's evaluation tasks, beyond `problems/`: start scenes of 3–6 objects (blocks, the
+/// toothpaste box, a can, a bowl; stacks, touching pairs, objects already in the bowl) with
+/// the goals people ask for — a tower in a given order, unstack all, put X in the bowl (beside
+/// what is there), take X out, swap a stack, the box between two blocks, a goal that already
+/// holds (some only up to identical blocks). Each line: `name | objects | goal facts`; an object
+/// is `NAME:KIND@PARENT,X,Y` (KIND `B` 6 cm block, `C` toothpaste box, `N` can, `W` bowl; X, Y
+/// in the parent's support frame, metres).
+pub const TASKS: &str = "\
+tower-3 | b1:B@table,-0.2,0 b2:B@table,0,0 b3:B@table,0.2,0 | (on b1 b2) (on b2 b3)
+tower-3-can | b1:B@table,-0.2,0.05 b2:B@table,0,0.1 b3:B@table,0.2,0 can:N@table,0.05,-0.08 | (on b1 b2) (on b2 b3)
+tower-colgate-top | b1:B@table,-0.15,0 b2:B@table,0.05,0 colgate:C@table,0.05,0.12 | (on b2 b1) (on colgate b2)
+tower-4 | b1:B@table,-0.21,0 b2:B@table,-0.07,0.08 b3:B@table,0.07,0 b4:B@table,0.21,0.08 | (on b1 b2) (on b2 b3) (on b3 b4)
+unstack-3 | b3:B@table,0,0 b2:B@b3,0,0 b1:B@b2,0,0 | (on b1 table) (on b2 table) (on b3 table)
+unstack-colgate-tower | b2:B@table,-0.05,0 colgate:C@b2,0,0 b1:B@colgate,0,0 can:N@table,0.2,0.1 | (on b1 table) (on b2 table) (on colgate table)
+unstack-two-stacks | b2:B@table,-0.12,0 b1:B@b2,0,0 b4:B@table,0.12,0.02 b3:B@b4,0,0 | (on b1 table) (on b2 table) (on b3 table) (on b4 table)
+unstack-touching | b1:B@table,-0.03,0 b2:B@table,0.03,0 b3:B@b2,0,0 colgate:C@table,0,0.13 | (on b3 table) (on colgate table)
+block-in-bowl | b1:B@table,-0.15,0 can:N@table,0,0.12 bowl:W@table,0.12,0.02 | (in b1 bowl)
+can-in-bowl | can:N@table,-0.12,0 b1:B@table,0,0.12 bowl:W@table,0.12,0 | (in can bowl)
+stacked-block-in-bowl | b2:B@table,-0.12,0 b1:B@b2,0,0 bowl:W@table,0.12,0.02 | (in b2 bowl)
+second-block-in-bowl | bowl:W@table,0.1,0.02 b1:B@bowl,-0.035,-0.035 b2:B@table,-0.15,0 | (in b1 bowl) (in b2 bowl)
+can-beside-block-in-bowl | bowl:W@table,0.1,0.02 b1:B@bowl,0.035,0.035 can:N@table,-0.15,0.05 colgate:C@table,-0.05,-0.1 | (in can bowl) (in b1 bowl)
+two-blocks-into-bowl | b1:B@table,-0.2,0 b2:B@table,-0.05,0.1 can:N@table,-0.05,-0.08 bowl:W@table,0.14,0.02 | (in b1 bowl) (in b2 bowl)
+take-block-out | bowl:W@table,0.1,0.02 b1:B@bowl,-0.035,0.035 b2:B@table,-0.15,0 | (on b1 table) (on b2 table)
+take-can-out | bowl:W@table,-0.1,0.02 can:N@bowl,0.03,-0.03 b1:B@table,0.12,0 | (on can table)
+take-out-and-stack | bowl:W@table,0.1,0.02 b1:B@bowl,0.035,-0.035 b2:B@table,-0.15,0 colgate:C@table,-0.1,0.13 | (on b1 b2) (on b2 table)
+take-out-onto-colgate | bowl:W@table,0.12,0.02 b1:B@bowl,-0.03,0.03 colgate:C@table,-0.1,0 | (on b1 colgate)
+swap-colgate-block | b1:B@table,0,0 colgate:C@b1,0,0 can:N@table,0.2,0.1 | (on b1 colgate)
+swap-block-can | can:N@table,-0.1,0 b1:B@can,0,0 b2:B@table,0.15,0.05 | (on can b1)
+swap-identical-stack | b2:B@table,-0.1,0 b1:B@b2,0,0 colgate:C@table,0.1,0.1 | (on b2 b1)
+swap-colgate-stack-with-bowl | b1:B@table,-0.12,0 colgate:C@b1,0,0 bowl:W@table,0.14,0.04 b2:B@table,0.1,-0.1 | (on b1 colgate) (in b2 bowl)
+colgate-between-separated | b1:B@table,-0.15,0 b2:B@table,0.15,0.05 colgate:C@table,0,0.13 | (on colgate b1) (on b2 colgate)
+colgate-between-stacked | b1:B@table,-0.1,0 b2:B@b1,0,0 colgate:C@table,0.08,0.12 | (on colgate b1) (on b2 colgate)
+colgate-between-touching | b1:B@table,-0.03,0 b2:B@table,0.03,0 colgate:C@table,0,0.12 can:N@table,0.2,-0.05 | (on colgate b1) (on b2 colgate)
+colgate-between-with-bowl | b1:B@table,-0.2,0 b2:B@table,0,-0.05 colgate:C@table,-0.08,0.13 bowl:W@table,0.16,0.04 can:N@table,0.02,0.06 | (on colgate b1) (on b2 colgate)
+holds-tower | b2:B@table,-0.1,0 b1:B@b2,0,0 can:N@table,0.12,0.05 | (on b1 b2)
+holds-in-bowl | bowl:W@table,0.1,0.02 b1:B@bowl,-0.035,0.035 b2:B@table,-0.12,0 | (in b1 bowl)
+holds-up-to-identical | colgate:C@table,0,0 b1:B@colgate,0,0 b2:B@table,0.18,0.08 | (on b2 colgate)
+holds-block-in-bowl-identical | bowl:W@table,0.12,0.02 b1:B@bowl,0.03,0.03 b2:B@table,-0.15,0 b3:B@table,-0.02,0.1 can:N@table,-0.05,-0.08 | (in b2 bowl)
+block-on-can | b1:B@table,-0.15,0 can:N@table,0.02,0.05 bowl:W@table,0.16,0 | (on b1 can)
+colgate-on-can | colgate:C@table,-0.05,-0.1 can:N@table,0.15,0.06 b1:B@table,-0.15,0.08 | (on colgate can)
+six-objects-tower | b1:B@table,-0.22,0 b2:B@table,-0.1,0.1 b3:B@table,0.0,-0.02 can:N@table,0.22,-0.05 colgate:C@table,-0.1,-0.12 bowl:W@table,0.15,0.1 | (on b1 b2) (on b2 b3)
+six-objects-bowl | bowl:W@table,0.15,0.06 b1:B@bowl,-0.035,-0.035 b2:B@table,-0.2,0 b3:B@table,-0.05,0.1 can:N@table,-0.06,-0.06 colgate:C@table,0.1,-0.12 | (in can bowl) (on b2 b3)
+";
+
+/// The toothpaste box into the bowl: no placement can reach it (19 cm against a 14.4 cm floor).
+pub const MISFIT_TASK: &str =
+    "colgate-in-bowl | colgate:C@table,-0.1,0 bowl:W@table,0.12,0.02 b1:B@table,0.1,-0.1 | (in colgate bowl)";
+
+/// Why a task line is not a scene.
+#[derive(Debug, thiserror::Error)]
+pub enum TaskError {
+    /// The line is not `name | objects | goal`, or an object not `NAME:KIND@PARENT,X,Y`.
+    #[error("task line `{0}`: expected `name | NAME:KIND@PARENT,X,Y ... | goal facts`")]
+    Syntax(String),
+    /// The PDDL it makes does not parse or is no scene.
+    #[error("task `{0}`: {1}")]
+    Scene(String, String),
+}
+
+/// The scene of one task line.
+pub fn task_scene(line: &str, database: &GeometryDb) -> Result<Scene, TaskError> {
+    let syntax = || TaskError::Syntax(line.to_string());
+    let parts: Vec<&str> = line.split('|').map(str::trim).collect();
+    let [name, objects, goal] = parts.as_slice() else {
+        return Err(syntax());
+    };
+    let (mut declared, mut facts, mut poses) = (Vec::new(), Vec::new(), Vec::new());
+    let mut containers = Vec::new();
+    let mut parents = Vec::new();
+    for spec in objects.split_whitespace() {
+        let (object, rest) = spec.split_once(':').ok_or_else(syntax)?;
+        let (kind, place) = rest.split_once('@').ok_or_else(syntax)?;
+        let mut place = place.split(',');
+        let (Some(parent), Some(x), Some(y), None) =
+            (place.next(), place.next(), place.next(), place.next())
+        else {
+            return Err(syntax());
+        };
+        let (geometry, ty) = match kind {
+            "B" => ("block-6cm", "solid"),
+            "C" => ("colgate-box", "solid"),
+            "N" => ("can-330ml", "solid"),
+            "W" => ("bowl-16cm", "container"),
+            _ => return Err(syntax()),
+        };
+        if ty == "container" {
+            containers.push(object.to_string());
+        }
+        let relation = if containers.iter().any(|c| c == parent) { "in" } else { "on" };
+        declared.push(format!("{object} - {ty}"));
+        facts.push(format!("(geometry {object} {geometry}) ({relation} {object} {parent})"));
+        poses.push(format!("(= (x {object}) {x}) (= (y {object}) {y}) (= (yaw {object}) 0)"));
+        parents.push(parent.to_string());
+    }
+    for declaration in &declared {
+        let object = declaration.split(' ').next().unwrap_or_default();
+        if !parents.iter().any(|p| p == object) {
+            facts.push(format!("(clear {object})"));
+        }
+    }
+    let text = format!(
+        "(define (problem {name}) (:domain tabletop)
+  (:objects table - table pr2 - robot table-top block-6cm colgate-box can-330ml bowl-16cm - shape {})
+  (:init (geometry table table-top) (handempty pr2) {} {})
+  (:goal (and {goal})))",
+        declared.join(" "),
+        facts.join(" "),
+        poses.join(" ")
+    );
+    let scene_error = |e: String| TaskError::Scene(name.to_string(), e);
+    let problem = crate::pddl::parse_problem(&text).map_err(|e| scene_error(e.to_string()))?;
+    crate::scene::read_scene(&problem, database).map_err(|e| scene_error(e.to_string()))
+}
+
+/// The scenes of [`TASKS`].
+pub fn tasks(database: &GeometryDb) -> Result<Vec<Scene>, TaskError> {
+    TASKS
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| task_scene(l, database))
+        .collect()
 }
