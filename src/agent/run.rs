@@ -49,8 +49,8 @@ pub struct AgentConfig {
     pub max_actions: usize,
     /// The spread the agent expects of its placements (metres), for prediction.
     pub placement_spread: f64,
-    /// Below this MAP probability the agent looks again (a new image, more iterations) before
-    /// acting.
+    /// Below this MAP probability, or when the estimate has not converged, the agent looks again
+    /// (a new image, more iterations) before acting.
     pub look_below: f64,
     /// Looks at most per step.
     pub max_looks: usize,
@@ -341,7 +341,8 @@ impl<'a> Agent<'a> {
         })
     }
 
-    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful.
+    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful: not
+    /// converged, or less probable than `look_below`.
     fn estimate(
         &mut self,
         world: &mut dyn World,
@@ -350,8 +351,9 @@ impl<'a> Agent<'a> {
         let before = self.belief.history().len();
         let mut estimate = self.belief.run(|_| {});
         let mut looks = 0;
-        while estimate.map_probability() < self.config.look_below && looks < self.config.max_looks
-        {
+        let doubtful =
+            |e: &Estimate| !e.converged || e.map_probability() < self.config.look_below;
+        while doubtful(&estimate) && looks < self.config.max_looks {
             self.observation = world.observe().downsampled(self.config.filter.downsample);
             self.belief
                 .update(None, self.observation.clone(), &self.held, false)?;

@@ -161,7 +161,7 @@ tower-4 | b1:B@table,-0.21,0 b2:B@table,-0.07,0.08 b3:B@table,0.07,0 b4:B@table,
 unstack-3 | b3:B@table,0,0 b2:B@b3,0,0 b1:B@b2,0,0 | (on b1 table) (on b2 table) (on b3 table)
 unstack-colgate-tower | b2:B@table,-0.05,0 colgate:C@b2,0,0 b1:B@colgate,0,0 can:N@table,0.2,0.1 | (on b1 table) (on b2 table) (on colgate table)
 unstack-two-stacks | b2:B@table,-0.12,0 b1:B@b2,0,0 b4:B@table,0.12,0.02 b3:B@b4,0,0 | (on b1 table) (on b2 table) (on b3 table) (on b4 table)
-unstack-touching | b1:B@table,-0.03,0 b2:B@table,0.03,0 b3:B@b2,0,0 colgate:C@table,0,0.13 | (on b3 table) (on colgate table)
+unstack-touching | b1:B@table,-0.03,0 b2:B@table,0.03,0 b3:B@b2,0,0 colgate:C@table,0,0.13 | (on b1 table) (on b2 table) (on b3 table)
 block-in-bowl | b1:B@table,-0.15,0 can:N@table,0,0.12 bowl:W@table,0.12,0.02 | (in b1 bowl)
 can-in-bowl | can:N@table,-0.12,0 b1:B@table,0,0.12 bowl:W@table,0.12,0 | (in can bowl)
 stacked-block-in-bowl | b2:B@table,-0.12,0 b1:B@b2,0,0 bowl:W@table,0.12,0.02 | (in b2 bowl)
