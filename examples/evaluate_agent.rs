@@ -28,15 +28,17 @@ const CONDITIONS: [Condition; 3] = [
         failure_rate: 0.2,
         ..SimConfig::default()
     }),
-    ("a block appears before the 2nd observation", |seed| SimConfig {
-        seed,
-        surprises: vec![Surprise {
-            step: 1,
-            name: "newblock".into(),
-            geometry: "block-6cm".into(),
-            pose: Pose2::new(0.22, 0.16, 0.0),
-        }],
-        ..SimConfig::default()
+    ("a block appears before the 2nd observation", |seed| {
+        SimConfig {
+            seed,
+            surprises: vec![Surprise {
+                step: 1,
+                name: "newblock".into(),
+                geometry: "block-6cm".into(),
+                pose: Pose2::new(0.22, 0.16, 0.0),
+            }],
+            ..SimConfig::default()
+        }
     }),
 ];
 

@@ -9,9 +9,9 @@ mod common;
 
 use apf::agent::AgentConfig;
 use apf::eval::agent::{task_scene, tasks, trial, TrialResult, MISFIT_TASK, TASKS};
-use apf::scene::Scene;
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
+use apf::scene::Scene;
 use apf::scene::{Pose2, BUNDLED_DOMAIN};
 use apf::sensor::Camera;
 use apf::sim::{SimConfig, Surprise};
@@ -232,7 +232,11 @@ fn every_evaluation_task_is_a_valid_scene() {
         let violations = apf::scene::violations(&scene.graph, &database, &Default::default());
         assert!(violations.is_empty(), "{}: {violations:?}", scene.name);
         let objects = scene.graph.object_count();
-        assert!((3..=6).contains(&objects), "{}: {objects} objects", scene.name);
+        assert!(
+            (3..=6).contains(&objects),
+            "{}: {objects} objects",
+            scene.name
+        );
     }
 }
 
@@ -250,7 +254,12 @@ fn a_goal_that_holds_up_to_identical_objects_takes_no_actions() {
 #[test]
 fn a_placement_into_a_bowl_holding_an_object_lands_on_the_free_floor() {
     let result = run_scene(&task("second-block-in-bowl"), SimConfig::default());
-    assert!(result.succeeded(), "{}; {:?}", result.outcome.message, result.events);
+    assert!(
+        result.succeeded(),
+        "{}; {:?}",
+        result.outcome.message,
+        result.events
+    );
     assert_eq!(result.outcome.actions, 2, "{:?}", result.events);
     assert_eq!(result.outcome.failures_noticed, 0, "{:?}", result.events);
     assert!(

@@ -158,7 +158,11 @@ pub fn translate(
             let (target, destination, spot) = if name == "place-on" {
                 let top = Point3::new(at.x, at.y, at.z + model.geometries[j].size.z);
                 let spot = top.xy();
-                (PlaceTarget::On { at: top, geometry }, Destination::On(j), spot)
+                (
+                    PlaceTarget::On { at: top, geometry },
+                    Destination::On(j),
+                    spot,
+                )
             } else {
                 let no = Vec::new();
                 let avoid = avoid.get(j).unwrap_or(&no);

@@ -79,7 +79,10 @@ pub fn plan_up_to_identical(domain: &Domain, problem: &Problem, variants: &[Form
             }
             Ok(solution) if solution.outcome == Outcome::Unsolvable => {}
             Ok(solution) => {
-                failure = Some(format!("the planner stopped: {}", outcome_text(solution.outcome)))
+                failure = Some(format!(
+                    "the planner stopped: {}",
+                    outcome_text(solution.outcome)
+                ))
             }
             Err(error) => failure = Some(format!("cannot plan: {error}")),
         }

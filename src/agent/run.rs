@@ -249,7 +249,11 @@ impl<'a> Agent<'a> {
         config: &'a AgentConfig,
     ) -> Result<Agent<'a>, AgentError> {
         let camera = world.camera();
-        let renderer = Renderer::new(camera.downsampled(config.filter.downsample), database, &task.table)?;
+        let renderer = Renderer::new(
+            camera.downsampled(config.filter.downsample),
+            database,
+            &task.table,
+        )?;
         let model = Model::new(
             task.objects.clone(),
             task.robots.clone(),
@@ -351,8 +355,7 @@ impl<'a> Agent<'a> {
         let before = self.belief.history().len();
         let mut estimate = self.belief.run(|_| {});
         let mut looks = 0;
-        let doubtful =
-            |e: &Estimate| !e.converged || e.map_probability() < self.config.look_below;
+        let doubtful = |e: &Estimate| !e.converged || e.map_probability() < self.config.look_below;
         while doubtful(&estimate) && looks < self.config.max_looks {
             self.observation = world.observe().downsampled(self.config.filter.downsample);
             self.belief
@@ -363,7 +366,12 @@ impl<'a> Agent<'a> {
         let seconds = start.elapsed().as_secs_f64();
         self.outcome.looks += looks;
         self.outcome.estimation_seconds += seconds;
-        Ok((estimate, self.belief.history().len() - before, looks, seconds))
+        Ok((
+            estimate,
+            self.belief.history().len() - before,
+            looks,
+            seconds,
+        ))
     }
 
     fn decide_and_act(
@@ -378,7 +386,9 @@ impl<'a> Agent<'a> {
             departed |= expected.structure != estimate.structure;
             if let Some(noticed) = self.missed(&expected, estimate) {
                 record.noticed = Some(noticed.clone());
-                if let Some(stop) = self.failed(&expected.text, expected.spot, expected.floor_spot, &noticed) {
+                if let Some(stop) =
+                    self.failed(&expected.text, expected.spot, expected.floor_spot, &noticed)
+                {
                     return Ok(Some(stop));
                 }
             }
@@ -419,7 +429,8 @@ impl<'a> Agent<'a> {
     ) -> Option<Stop> {
         let start = Instant::now();
         let (fits, crowded) = self.fits(estimate);
-        let planned = plan_up_to_identical(&self.domain, &with_fits(problem, &fits), &self.variants);
+        let planned =
+            plan_up_to_identical(&self.domain, &with_fits(problem, &fits), &self.variants);
         record.planning_seconds = start.elapsed().as_secs_f64();
         self.outcome.planning_seconds += record.planning_seconds;
         self.stale = false;
@@ -457,10 +468,14 @@ impl<'a> Agent<'a> {
         let model = self.belief.model();
         let present = |k: usize| estimate.structure.parents[k] != Parent::Absent;
         let (mut fits, mut crowded) = (Vec::new(), Vec::new());
-        for j in (0..model.objects.len()).filter(|j| model.geometries[*j].is_container() && present(*j)) {
+        for j in
+            (0..model.objects.len()).filter(|j| model.geometries[*j].is_container() && present(*j))
+        {
             for i in (0..model.objects.len()).filter(|i| *i != j && present(*i)) {
                 match floor_spot(estimate, model, i, j, &self.avoid[j]) {
-                    Ok(_) => fits.push((model.objects[i].name.clone(), model.objects[j].name.clone())),
+                    Ok(_) => {
+                        fits.push((model.objects[i].name.clone(), model.objects[j].name.clone()))
+                    }
                     Err(misfit) => crowded.push(misfit),
                 }
             }
@@ -501,7 +516,9 @@ impl<'a> Agent<'a> {
                 _ => None,
             };
             self.expected = Some(Expected {
-                class: structure.class_key(&self.belief.model().objects).to_string(),
+                class: structure
+                    .class_key(&self.belief.model().objects)
+                    .to_string(),
                 structure,
                 action,
                 text,
@@ -516,7 +533,11 @@ impl<'a> Agent<'a> {
                 "{text} at ({:.3}, {:.3}) did not do what it should: the hand {}",
                 translated.spot.x,
                 translated.spot.y,
-                if feeling.holding { "still holds it" } else { "came up empty" }
+                if feeling.holding {
+                    "still holds it"
+                } else {
+                    "came up empty"
+                }
             );
             record.noticed = Some(noticed.clone());
             stop = self.failed(&text, translated.spot, None, &noticed);

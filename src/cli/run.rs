@@ -252,7 +252,11 @@ fn step_line(record: &StepRecord) -> String {
         "step {}: estimate p = {:.3}{} ({} iterations{}, {:.2} s){} → {}{}",
         record.step,
         record.probability,
-        if record.converged { "" } else { ", not converged" },
+        if record.converged {
+            ""
+        } else {
+            ", not converged"
+        },
         record.iterations,
         match record.looks {
             0 => String::new(),

@@ -4,11 +4,11 @@
 use crate::agent::goal::{failing_facts, fewest_actions, holds_up_to_identical};
 use crate::agent::identical::{classes, variants};
 use crate::agent::placement::{fits, fits_domain, with_fits};
-use crate::scene::SceneGraph;
 use crate::agent::{run, AgentConfig, AgentError, Observer, RunOutcome, Task};
 use crate::filter::{known_objects, KnownObject};
 use crate::geometry::GeometryDb;
 use crate::pddl::ast::Domain;
+use crate::scene::SceneGraph;
 use crate::scene::{write_problem, PoseFluents, Scene};
 use crate::sensor::Camera;
 use crate::sim::{SimConfig, SimWorld};
@@ -234,10 +234,18 @@ pub fn task_scene(line: &str, database: &GeometryDb) -> Result<Scene, TaskError>
         if ty == "container" {
             containers.push(object.to_string());
         }
-        let relation = if containers.iter().any(|c| c == parent) { "in" } else { "on" };
+        let relation = if containers.iter().any(|c| c == parent) {
+            "in"
+        } else {
+            "on"
+        };
         declared.push(format!("{object} - {ty}"));
-        facts.push(format!("(geometry {object} {geometry}) ({relation} {object} {parent})"));
-        poses.push(format!("(= (x {object}) {x}) (= (y {object}) {y}) (= (yaw {object}) 0)"));
+        facts.push(format!(
+            "(geometry {object} {geometry}) ({relation} {object} {parent})"
+        ));
+        poses.push(format!(
+            "(= (x {object}) {x}) (= (y {object}) {y}) (= (yaw {object}) 0)"
+        ));
         parents.push(parent.to_string());
     }
     for declaration in &declared {

@@ -210,7 +210,11 @@ impl SimWorld {
                         Relation::In,
                         Pose2::new(local.x + dx, local.y + dy, 0.0),
                     ),
-                    None => (table, Relation::On, Pose2::new(spot.x + dx, spot.y + dy, 0.0)),
+                    None => (
+                        table,
+                        Relation::On,
+                        Pose2::new(spot.x + dx, spot.y + dy, 0.0),
+                    ),
                 }
             }
         };
