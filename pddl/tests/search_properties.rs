@@ -1,7 +1,9 @@
 //! Laws of optimal search on random small STRIPS tasks, built through the task API:
 //! A* with blind, h_max and LM-cut returns the same cost (or all prove the task unsolvable),
-//! and h_max and LM-cut never exceed the optimal cost from the states they evaluate.
+//! and h_max and LM-cut never exceed the optimal cost from the states they evaluate;
+//! incremental LM-cut equals LM-cut recomputed from scratch in every reachable state.
 
+use apf_pddl::heuristics::lmcut::LmCut;
 use apf_pddl::heuristics::{Heuristic, HeuristicKind};
 use apf_pddl::search::{search, Limits, Outcome, SearchKind};
 use apf_pddl::task::{FactId, Operator, Task};
@@ -78,6 +80,25 @@ proptest! {
                 let operator = &task.operators[op.index()];
                 state = task.successor(operator, &state);
                 remaining -= operator.cost;
+            }
+        }
+    }
+
+    #[test]
+    fn incremental_lmcut_equals_the_recomputation(task in task()) {
+        let mut lmcut = LmCut::new(&task).expect("STRIPS");
+        let mut seen = vec![task.initial_state()];
+        let mut next = 0;
+        while next < seen.len() {
+            let state = seen[next].clone();
+            next += 1;
+            let recomputed = lmcut.evaluate_recomputing(&state);
+            prop_assert_eq!(lmcut.evaluate(&state), recomputed, "in {:?}", task.describe(&state));
+            for op in task.operators.iter().filter(|op| task.is_applicable(op, &state)) {
+                let child = task.successor(op, &state);
+                if !seen.contains(&child) {
+                    seen.push(child);
+                }
             }
         }
     }

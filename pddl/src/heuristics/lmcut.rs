@@ -8,42 +8,71 @@
 //! An artificial goal operator (precondition: the goal) and an artificial initial fact (a
 //! precondition of every operator) make the goal and precondition-free operators uniform.
 //! Like Fast Downward's, it refuses conditional effects and axioms.
+//!
+//! As in Fast Downward's `lm_cut_landmarks.cc`, h_max is computed once per state and then
+//! updated incrementally after each cut: only the cut's effects and what they support get
+//! cheaper, so a Dijkstra run from them alone restores h_max. The cut is also Fast Downward's:
+//! an operator with an effect in the goal zone is in the cut and its other effects are not
+//! explored further.
+//!
+//! LM-cut's value depends on how ties between equally costly preconditions are broken. Here
+//! the choice function is canonical — the costliest precondition, the first in the operator's
+//! list among equals — so the incremental update and [`LmCut::evaluate_recomputing`] (h_max
+//! recomputed from scratch after every cut, kept as the tests' oracle) give equal values.
+//! Evaluating allocates nothing.
 
+use super::lists::{for_each_true, Lists};
 use super::queue::MonotoneQueue;
 use super::{Heuristic, HeuristicError};
-use crate::task::{holds, FactId, Task};
+use crate::task::Task;
 
-struct RelaxedOperator {
-    precondition: Vec<u32>,
-    effect: Vec<u32>,
-    base_cost: u64,
+const INFINITE: u64 = u64::MAX;
+const NONE: u32 = u32::MAX;
+
+/// Where a fact lies relative to the current round's cut.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Zone {
+    Unmarked,
+    /// Reaches the goal through zero-cost operators.
+    Goal,
+    /// Reached from the state without entering the goal zone.
+    BeforeGoal,
+}
+
+/// The relaxed task, fixed once built.
+struct Relaxed {
+    precondition: Lists,
+    effect: Lists,
+    /// For each fact, the operators it is a precondition of.
+    precondition_of: Lists,
+    /// For each fact, the operators that add it.
+    achievers: Lists,
+    base_cost: Vec<u64>,
+    /// Each operator's number of preconditions.
+    precondition_count: Vec<u32>,
+    init_fact: u32,
+    goal_fact: u32,
+    task_facts: usize,
 }
 
 /// See the [module](self).
 pub struct LmCut {
-    operators: Vec<RelaxedOperator>,
-    /// For each fact, the operators it is a precondition of.
-    precondition_of: Vec<Vec<u32>>,
-    /// For each fact, the operators that add it.
-    achievers: Vec<Vec<u32>>,
-    init_fact: u32,
-    goal_fact: u32,
-    task_facts: usize,
-    // Scratch space.
+    relaxed: Relaxed,
+    // Scratch space, per operator.
     cost: Vec<u64>,
-    hmax: Vec<u64>,
     unsatisfied: Vec<u32>,
     supporter: Vec<u32>,
-    in_goal_zone: Vec<bool>,
-    reached: Vec<bool>,
-    in_cut: Vec<bool>,
+    supporter_cost: Vec<u64>,
+    // Per fact.
+    hmax: Vec<u64>,
+    zone: Vec<Zone>,
     queue: MonotoneQueue,
+    stack: Vec<u32>,
+    cut: Vec<u32>,
 }
 
-const INFINITE: u64 = u64::MAX;
-
 impl LmCut {
-    /// The heuristic for `task`; refuses conditional effects.
+    /// The heuristic for `task`; refuses conditional effects and axioms.
     pub fn new(task: &Task) -> Result<Self, HeuristicError> {
         if task.has_conditional_effects() {
             return Err(HeuristicError::ConditionalEffects);
@@ -54,182 +83,236 @@ impl LmCut {
         let facts = task.facts.len();
         let init_fact = facts as u32;
         let goal_fact = facts as u32 + 1;
-        let mut operators: Vec<RelaxedOperator> = task
-            .operators
-            .iter()
-            .map(|op| {
-                let mut precondition: Vec<u32> = op.precondition.iter().map(|f| f.0).collect();
-                precondition.push(init_fact);
-                RelaxedOperator {
-                    precondition,
-                    effect: op.add.iter().map(|f| f.0).collect(),
-                    base_cost: op.cost,
-                }
-            })
-            .collect();
+        let mut preconditions: Vec<Vec<u32>> = Vec::with_capacity(task.operators.len() + 1);
+        let mut effects: Vec<Vec<u32>> = Vec::with_capacity(task.operators.len() + 1);
+        let mut base_cost = Vec::with_capacity(task.operators.len() + 1);
+        for op in &task.operators {
+            let mut precondition: Vec<u32> = op.precondition.iter().map(|f| f.0).collect();
+            precondition.push(init_fact);
+            preconditions.push(precondition);
+            effects.push(op.add.iter().map(|f| f.0).collect());
+            base_cost.push(op.cost);
+        }
         let mut goal: Vec<u32> = task.goal.iter().map(|f| f.0).collect();
         goal.push(init_fact);
-        operators.push(RelaxedOperator {
-            precondition: goal,
-            effect: vec![goal_fact],
-            base_cost: 0,
-        });
+        preconditions.push(goal);
+        effects.push(vec![goal_fact]);
+        base_cost.push(0);
+        let precondition = Lists::from_rows(preconditions.iter().map(Vec::as_slice));
+        let effect = Lists::from_rows(effects.iter().map(Vec::as_slice));
         let all_facts = facts + 2;
-        let mut precondition_of = vec![Vec::new(); all_facts];
-        let mut achievers = vec![Vec::new(); all_facts];
-        for (index, op) in operators.iter().enumerate() {
-            for &fact in &op.precondition {
-                precondition_of[fact as usize].push(index as u32);
-            }
-            for &fact in &op.effect {
-                achievers[fact as usize].push(index as u32);
-            }
-        }
-        let count = operators.len();
+        let count = base_cost.len();
         Ok(LmCut {
+            relaxed: Relaxed {
+                precondition_of: precondition.inverse(all_facts),
+                precondition_count: preconditions.iter().map(|p| p.len() as u32).collect(),
+                achievers: effect.inverse(all_facts),
+                precondition,
+                effect,
+                base_cost,
+                init_fact,
+                goal_fact,
+                task_facts: facts,
+            },
             cost: vec![0; count],
             unsatisfied: vec![0; count],
-            supporter: vec![0; count],
-            in_cut: vec![false; count],
+            supporter: vec![NONE; count],
+            supporter_cost: vec![INFINITE; count],
             hmax: vec![INFINITE; all_facts],
-            in_goal_zone: vec![false; all_facts],
-            reached: vec![false; all_facts],
-            operators,
-            precondition_of,
-            achievers,
-            init_fact,
-            goal_fact,
-            task_facts: facts,
+            zone: vec![Zone::Unmarked; all_facts],
             queue: MonotoneQueue::default(),
+            stack: Vec::new(),
+            cut: Vec::new(),
         })
     }
 
-    /// h_max under the current costs; records each operator's costliest precondition.
-    fn compute_hmax(&mut self, state: &[u64]) {
-        self.hmax.iter_mut().for_each(|h| *h = INFINITE);
-        self.queue.clear();
-        for (index, op) in self.operators.iter().enumerate() {
-            self.unsatisfied[index] = op.precondition.len() as u32;
+    /// LM-cut with h_max recomputed from scratch after every cut: slower, and the oracle the
+    /// tests hold [`Heuristic::evaluate`] (incremental) to.
+    pub fn evaluate_recomputing(&mut self, state: &[u64]) -> Option<u64> {
+        self.run(state, false)
+    }
+
+    fn run(&mut self, state: &[u64], incremental: bool) -> Option<u64> {
+        self.cost.copy_from_slice(&self.relaxed.base_cost);
+        self.first_exploration(state);
+        let goal = self.relaxed.goal_fact as usize;
+        if self.hmax[goal] == INFINITE {
+            return None;
         }
-        for fact in 0..self.task_facts as u32 {
-            if holds(state, FactId(fact)) {
-                self.hmax[fact as usize] = 0;
-                self.queue.push(0, fact);
+        let mut total = 0u64;
+        while self.hmax[goal] != 0 {
+            self.mark_goal_zone();
+            self.find_cut(state);
+            let landmark = self
+                .cut
+                .iter()
+                .map(|&op| self.cost[op as usize])
+                .min()
+                .unwrap_or(0);
+            self.zone.fill(Zone::Unmarked);
+            if landmark == 0 {
+                // Cannot happen with h_max > 0; refuse to loop forever if it does.
+                debug_assert!(false, "an LM-cut cut of cost 0");
+                break;
+            }
+            total += landmark;
+            for &op in &self.cut {
+                self.cost[op as usize] -= landmark;
+            }
+            if incremental {
+                self.incremental_exploration();
+            } else {
+                self.first_exploration(state);
             }
         }
-        self.hmax[self.init_fact as usize] = 0;
-        self.queue.push(0, self.init_fact);
+        Some(total)
+    }
+
+    /// Lowers `fact`'s h_max to `cost` if that is cheaper.
+    #[inline]
+    fn reach(hmax: &mut [u64], queue: &mut MonotoneQueue, fact: u32, cost: u64) {
+        if cost < hmax[fact as usize] {
+            hmax[fact as usize] = cost;
+            queue.push(cost, fact);
+        }
+    }
+
+    /// Sets `op`'s supporter to its costliest precondition (the first among equals).
+    #[inline]
+    fn choose_supporter(&mut self, op: usize) {
+        let mut best = NONE;
+        let mut best_cost = 0;
+        for &fact in self.relaxed.precondition.get(op) {
+            let cost = self.hmax[fact as usize];
+            if best == NONE || cost > best_cost {
+                best = fact;
+                best_cost = cost;
+            }
+        }
+        self.supporter[op] = best;
+        self.supporter_cost[op] = best_cost;
+    }
+
+    /// h_max from scratch under the current costs, with each reached operator's supporter.
+    fn first_exploration(&mut self, state: &[u64]) {
+        self.hmax.fill(INFINITE);
+        self.supporter.fill(NONE);
+        self.queue.clear();
+        self.unsatisfied
+            .copy_from_slice(&self.relaxed.precondition_count);
+        let (hmax, queue) = (&mut self.hmax, &mut self.queue);
+        for_each_true(state, self.relaxed.task_facts, |fact| {
+            Self::reach(hmax, queue, fact, 0)
+        });
+        Self::reach(hmax, queue, self.relaxed.init_fact, 0);
         while let Some((cost, fact)) = self.queue.pop() {
             if cost > self.hmax[fact as usize] {
                 continue;
             }
-            for slot in 0..self.precondition_of[fact as usize].len() {
-                let index = self.precondition_of[fact as usize][slot] as usize;
-                self.unsatisfied[index] -= 1;
-                if self.unsatisfied[index] == 0 {
-                    // The last precondition reached is the costliest: the choice function.
-                    self.supporter[index] = fact;
-                    let reached = cost.saturating_add(self.cost[index]);
-                    for e in 0..self.operators[index].effect.len() {
-                        let effect = self.operators[index].effect[e] as usize;
-                        if reached < self.hmax[effect] {
-                            self.hmax[effect] = reached;
-                            self.queue.push(reached, effect as u32);
-                        }
+            for slot in 0..self.relaxed.precondition_of.get(fact as usize).len() {
+                let op = self.relaxed.precondition_of.get(fact as usize)[slot] as usize;
+                self.unsatisfied[op] -= 1;
+                if self.unsatisfied[op] == 0 {
+                    self.choose_supporter(op);
+                    let reached = self.supporter_cost[op] + self.cost[op];
+                    for &effect in self.relaxed.effect.get(op) {
+                        Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
                     }
                 }
             }
         }
     }
 
-    /// Marks the facts that reach the goal through zero-cost operators.
-    fn mark_goal_zone(&mut self) {
-        self.in_goal_zone.iter_mut().for_each(|z| *z = false);
-        let mut pending = vec![self.goal_fact];
-        self.in_goal_zone[self.goal_fact as usize] = true;
-        while let Some(fact) = pending.pop() {
-            for slot in 0..self.achievers[fact as usize].len() {
-                let index = self.achievers[fact as usize][slot] as usize;
-                if self.cost[index] == 0 && self.unsatisfied[index] == 0 {
-                    let chosen = self.supporter[index];
-                    if !self.in_goal_zone[chosen as usize] {
-                        self.in_goal_zone[chosen as usize] = true;
-                        pending.push(chosen);
-                    }
-                }
+    /// Restores h_max after the cut's operators got cheaper: a Dijkstra run from their
+    /// effects, re-choosing the supporter of each operator whose supporter got cheaper.
+    fn incremental_exploration(&mut self) {
+        self.queue.clear();
+        for index in 0..self.cut.len() {
+            let op = self.cut[index] as usize;
+            let reached = self.supporter_cost[op] + self.cost[op];
+            for &effect in self.relaxed.effect.get(op) {
+                Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
             }
         }
-    }
-
-    /// The operators that lead into the goal zone from what the state reaches outside it.
-    fn find_cut(&mut self, state: &[u64]) -> Vec<u32> {
-        self.reached.iter_mut().for_each(|r| *r = false);
-        let mut pending = Vec::new();
-        for fact in 0..self.task_facts as u32 {
-            if holds(state, FactId(fact)) && !self.in_goal_zone[fact as usize] {
-                self.reached[fact as usize] = true;
-                pending.push(fact);
+        while let Some((cost, fact)) = self.queue.pop() {
+            if cost > self.hmax[fact as usize] {
+                continue;
             }
-        }
-        self.reached[self.init_fact as usize] = true;
-        pending.push(self.init_fact);
-        let mut cut = Vec::new();
-        while let Some(fact) = pending.pop() {
-            for slot in 0..self.precondition_of[fact as usize].len() {
-                let index = self.precondition_of[fact as usize][slot] as usize;
-                if self.unsatisfied[index] != 0 || self.supporter[index] != fact {
+            for slot in 0..self.relaxed.precondition_of.get(fact as usize).len() {
+                let op = self.relaxed.precondition_of.get(fact as usize)[slot] as usize;
+                if self.supporter[op] != fact || self.supporter_cost[op] <= cost {
                     continue;
                 }
-                for e in 0..self.operators[index].effect.len() {
-                    let effect = self.operators[index].effect[e];
-                    if self.in_goal_zone[effect as usize] {
-                        if !self.in_cut[index] {
-                            self.in_cut[index] = true;
-                            cut.push(index as u32);
-                        }
-                    } else if !self.reached[effect as usize] {
-                        self.reached[effect as usize] = true;
-                        pending.push(effect);
+                let before = self.supporter_cost[op];
+                self.choose_supporter(op);
+                if self.supporter_cost[op] < before {
+                    let reached = self.supporter_cost[op] + self.cost[op];
+                    for &effect in self.relaxed.effect.get(op) {
+                        Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
                     }
                 }
             }
         }
-        for &index in &cut {
-            self.in_cut[index as usize] = false;
+    }
+
+    /// Marks the facts that reach the goal through zero-cost operators' supporters.
+    fn mark_goal_zone(&mut self) {
+        let goal = self.relaxed.goal_fact;
+        self.zone[goal as usize] = Zone::Goal;
+        self.stack.clear();
+        self.stack.push(goal);
+        while let Some(fact) = self.stack.pop() {
+            for &op in self.relaxed.achievers.get(fact as usize) {
+                let op = op as usize;
+                let chosen = self.supporter[op];
+                if self.cost[op] == 0 && chosen != NONE && self.zone[chosen as usize] != Zone::Goal
+                {
+                    self.zone[chosen as usize] = Zone::Goal;
+                    self.stack.push(chosen);
+                }
+            }
         }
-        cut
+    }
+
+    /// The operators whose supporter the state reaches outside the goal zone and that have an
+    /// effect inside it, into `self.cut`.
+    fn find_cut(&mut self, state: &[u64]) {
+        self.cut.clear();
+        self.stack.clear();
+        let (zone, stack) = (&mut self.zone, &mut self.stack);
+        let mut start = |fact: u32| {
+            zone[fact as usize] = Zone::BeforeGoal;
+            stack.push(fact);
+        };
+        for_each_true(state, self.relaxed.task_facts, &mut start);
+        start(self.relaxed.init_fact);
+        while let Some(fact) = self.stack.pop() {
+            for &op in self.relaxed.precondition_of.get(fact as usize) {
+                if self.supporter[op as usize] != fact {
+                    continue;
+                }
+                let effects = self.relaxed.effect.get(op as usize);
+                if effects
+                    .iter()
+                    .any(|&effect| self.zone[effect as usize] == Zone::Goal)
+                {
+                    self.cut.push(op);
+                    continue;
+                }
+                for &effect in effects {
+                    if self.zone[effect as usize] != Zone::BeforeGoal {
+                        self.zone[effect as usize] = Zone::BeforeGoal;
+                        self.stack.push(effect);
+                    }
+                }
+            }
+        }
     }
 }
 
 impl Heuristic for LmCut {
     fn evaluate(&mut self, state: &[u64]) -> Option<u64> {
-        for (index, op) in self.operators.iter().enumerate() {
-            self.cost[index] = op.base_cost;
-        }
-        let mut total = 0u64;
-        loop {
-            self.compute_hmax(state);
-            match self.hmax[self.goal_fact as usize] {
-                INFINITE => return None,
-                0 => return Some(total),
-                _ => {}
-            }
-            self.mark_goal_zone();
-            let cut = self.find_cut(state);
-            let landmark = cut
-                .iter()
-                .map(|&index| self.cost[index as usize])
-                .min()
-                .unwrap_or(0);
-            if landmark == 0 {
-                // Cannot happen with h_max > 0; refuse to loop forever if it does.
-                return Some(total);
-            }
-            total += landmark;
-            for &index in &cut {
-                self.cost[index as usize] -= landmark;
-            }
-        }
+        self.run(state, true)
     }
 
     fn is_admissible(&self) -> bool {

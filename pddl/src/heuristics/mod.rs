@@ -22,6 +22,7 @@ pub mod ff;
 pub mod goal_count;
 pub mod hadd;
 pub mod hmax;
+mod lists;
 pub mod lmcut;
 mod queue;
 mod relaxed;

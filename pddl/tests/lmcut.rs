@@ -1,0 +1,65 @@
+//! Incremental LM-cut equals LM-cut recomputed from scratch after every cut on real tasks: the
+//! first 1,000 states (breadth-first) of each benchmark domain's first problem.
+
+mod common;
+
+use apf_pddl::heuristics::lmcut::LmCut;
+use apf_pddl::heuristics::Heuristic;
+use apf_pddl::search::registry::StateRegistry;
+use apf_pddl::search::successors::Successors;
+use apf_pddl::{parse_domain, parse_problem};
+
+const STATES: usize = 1000;
+
+#[test]
+fn incremental_lmcut_equals_the_recomputation_on_every_domains_first_problem() {
+    let Some(dir) = common::benchmarks_dir() else {
+        return;
+    };
+    let mut domains = 0;
+    let mut folders: Vec<_> = std::fs::read_dir(&dir)
+        .expect("benchmarks are readable")
+        .map(|entry| entry.expect("entry").path())
+        .filter(|path| path.is_dir())
+        .collect();
+    folders.sort();
+    for folder in folders {
+        let problem_path = common::pddl_files(&folder)
+            .into_iter()
+            .find(|path| !path.to_string_lossy().contains("domain"))
+            .expect("a problem file");
+        let read = |path: &std::path::Path| std::fs::read_to_string(path).expect("readable");
+        let domain = parse_domain(&read(&common::domain_for(&problem_path))).expect("parses");
+        let problem = parse_problem(&read(&problem_path)).expect("parses");
+        let task = apf_pddl::ground::ground(&domain, &problem)
+            .expect("grounds")
+            .task;
+        let Ok(mut lmcut) = LmCut::new(&task) else {
+            continue; // conditional effects or axioms
+        };
+        domains += 1;
+        let mut registry = StateRegistry::new(task.state_words());
+        registry.insert(&task.initial_state());
+        let successors = Successors::new(&task);
+        let mut applicable = Vec::new();
+        let mut next = 0;
+        while next < registry.len().min(STATES) {
+            let state = registry
+                .get(apf_pddl::search::registry::StateId(next as u32))
+                .to_vec();
+            next += 1;
+            assert_eq!(
+                lmcut.evaluate(&state),
+                lmcut.evaluate_recomputing(&state),
+                "{}: state {next}: {:?}",
+                problem_path.display(),
+                task.describe(&state)
+            );
+            successors.applicable(&task, &state, &mut applicable);
+            for op in &applicable {
+                registry.insert(&task.successor(&task.operators[op.index()], &state));
+            }
+        }
+    }
+    assert!(domains >= 10, "only {domains} STRIPS domains checked");
+}
