@@ -43,6 +43,7 @@ pub mod diagnostic;
 pub mod ground;
 pub mod heuristics;
 mod hierarchy;
+mod kinds;
 pub mod parse;
 pub mod plan;
 pub mod planner;

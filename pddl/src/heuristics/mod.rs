@@ -27,9 +27,8 @@ pub mod lmcut;
 mod queue;
 mod relaxed;
 
+use crate::kinds::named_kinds;
 use crate::task::{OperatorId, Task};
-use std::fmt;
-use std::str::FromStr;
 
 /// An estimate of the cost to the goal.
 pub trait Heuristic {
@@ -45,46 +44,25 @@ pub trait Heuristic {
     fn is_admissible(&self) -> bool;
 }
 
-/// Which heuristic to use, by the names the CLI takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum HeuristicKind {
-    /// [`blind`]
-    Blind,
-    /// [`goal_count`]
-    GoalCount,
-    /// [`hmax`]
-    HMax,
-    /// [`hadd`]
-    HAdd,
-    /// [`ff`]
-    Ff,
-    /// [`lmcut`]
-    LmCut,
+named_kinds! {
+    /// Which heuristic to use, by the names the CLI takes.
+    pub enum HeuristicKind ("heuristic") {
+        /// [`blind`]
+        Blind => "blind", "0 at the goal, else the cheapest operator's cost (admissible)";
+        /// [`goal_count`]
+        GoalCount => "goal-count", "goals not yet true";
+        /// [`hmax`]
+        HMax => "hmax", "relaxed cost of the costliest goal (admissible)";
+        /// [`hadd`]
+        HAdd => "hadd", "sum of the goals' relaxed costs";
+        /// [`ff`]
+        Ff => "ff", "cost of a relaxed plan, with preferred operators";
+        /// [`lmcut`]
+        LmCut => "lmcut", "landmark cut (admissible)";
+    }
 }
 
 impl HeuristicKind {
-    /// Every heuristic, in the table's order.
-    pub const ALL: [HeuristicKind; 6] = [
-        HeuristicKind::Blind,
-        HeuristicKind::GoalCount,
-        HeuristicKind::HMax,
-        HeuristicKind::HAdd,
-        HeuristicKind::Ff,
-        HeuristicKind::LmCut,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            HeuristicKind::Blind => "blind",
-            HeuristicKind::GoalCount => "goal-count",
-            HeuristicKind::HMax => "hmax",
-            HeuristicKind::HAdd => "hadd",
-            HeuristicKind::Ff => "ff",
-            HeuristicKind::LmCut => "lmcut",
-        }
-    }
-
     /// The heuristic for `task`.
     pub fn build<'t>(self, task: &'t Task) -> Result<Box<dyn Heuristic + 't>, HeuristicError> {
         Ok(match self {
@@ -95,29 +73,6 @@ impl HeuristicKind {
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
             HeuristicKind::LmCut => Box::new(lmcut::LmCut::new(task)?),
         })
-    }
-}
-
-impl fmt::Display for HeuristicKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for HeuristicKind {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
-        HeuristicKind::ALL
-            .into_iter()
-            .find(|kind| kind.name() == text)
-            .ok_or_else(|| {
-                let names: Vec<&str> = HeuristicKind::ALL.iter().map(|k| k.name()).collect();
-                format!(
-                    "unknown heuristic `{text}`; expected one of {}",
-                    names.join(", ")
-                )
-            })
     }
 }
 

@@ -2,9 +2,9 @@
 //!
 //! | engine | what | optimal with an admissible heuristic |
 //! |---|---|---|
-//! | [`astar`] | A*: f = g + h, ties toward lower h, reopening | yes |
-//! | [`astar`] with a weight | weighted A*: f = g + w·h | within a factor w |
-//! | [`gbfs`] | eager greedy best-first on h | no |
+//! | [`eager`] in A* order | A*: f = g + h, ties toward lower h, reopening | yes |
+//! | [`eager`] in A* order with a weight | weighted A*: f = g + w·h | within a factor w |
+//! | [`eager`] in greedy order | eager greedy best-first on h | no |
 //! | [`lazy`] | lazy greedy best-first with preferred operators (Fast Downward's `lazy_greedy`) | no |
 //! | [`bfs`] | breadth-first, no heuristic | in plan length |
 //!
@@ -12,9 +12,8 @@
 //! in a state come from [`successors::Successors`]. Every engine honours [`Limits`]: a time
 //! limit and a memory limit checked by the process itself, with Fast Downward's outcomes.
 
-pub mod astar;
 pub mod bfs;
-pub mod gbfs;
+pub mod eager;
 pub mod lazy;
 pub mod registry;
 mod space;
@@ -22,10 +21,10 @@ pub mod successors;
 
 use crate::deadline::{Clock, Deadline, Poll};
 use crate::heuristics::Heuristic;
+use crate::kinds::named_kinds;
 use crate::task::{OperatorId, Task};
+use eager::Order;
 use serde::Serialize;
-use std::fmt;
-use std::str::FromStr;
 use std::time::{Duration, Instant};
 
 /// How a search ended.
@@ -220,63 +219,19 @@ pub fn peak_resident_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-/// Which search engine to run, by the names the CLI takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SearchKind {
-    /// A*.
-    AStar,
-    /// Weighted A*.
-    WeightedAStar,
-    /// Eager greedy best-first search.
-    Gbfs,
-    /// Lazy greedy best-first search with preferred operators.
-    LazyGbfs,
-    /// Breadth-first search.
-    Bfs,
-}
-
-impl SearchKind {
-    /// Every engine.
-    pub const ALL: [SearchKind; 5] = [
-        SearchKind::AStar,
-        SearchKind::WeightedAStar,
-        SearchKind::Gbfs,
-        SearchKind::LazyGbfs,
-        SearchKind::Bfs,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            SearchKind::AStar => "astar",
-            SearchKind::WeightedAStar => "wastar",
-            SearchKind::Gbfs => "gbfs",
-            SearchKind::LazyGbfs => "lazy-gbfs",
-            SearchKind::Bfs => "bfs",
-        }
-    }
-}
-
-impl fmt::Display for SearchKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for SearchKind {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
-        SearchKind::ALL
-            .into_iter()
-            .find(|kind| kind.name() == text)
-            .ok_or_else(|| {
-                let names: Vec<&str> = SearchKind::ALL.iter().map(|k| k.name()).collect();
-                format!(
-                    "unknown search `{text}`; expected one of {}",
-                    names.join(", ")
-                )
-            })
+named_kinds! {
+    /// Which search engine to run, by the names the CLI takes.
+    pub enum SearchKind ("search") {
+        /// A*.
+        AStar => "astar", "A*: f = g + h, reopening (optimal with an admissible heuristic)";
+        /// Weighted A*.
+        WeightedAStar => "wastar", "weighted A*: f = g + w·h";
+        /// Eager greedy best-first search.
+        Gbfs => "gbfs", "eager greedy best-first search on h";
+        /// Lazy greedy best-first search with preferred operators.
+        LazyGbfs => "lazy-gbfs", "lazy greedy best-first search with preferred operators";
+        /// Breadth-first search.
+        Bfs => "bfs", "breadth-first search, no heuristic";
     }
 }
 
@@ -290,9 +245,12 @@ pub fn search(
 ) -> SearchResult {
     let start = Instant::now();
     let mut result = match kind {
-        SearchKind::AStar => astar::search(task, heuristic, 1, limits),
-        SearchKind::WeightedAStar => astar::search(task, heuristic, weight.max(1), limits),
-        SearchKind::Gbfs => gbfs::search(task, heuristic, limits),
+        SearchKind::AStar => eager::search(task, heuristic, Order::AStar { weight: 1 }, limits),
+        SearchKind::WeightedAStar => {
+            let weight = weight.max(1);
+            eager::search(task, heuristic, Order::AStar { weight }, limits)
+        }
+        SearchKind::Gbfs => eager::search(task, heuristic, Order::Greedy, limits),
         SearchKind::LazyGbfs => lazy::search(task, heuristic, limits),
         SearchKind::Bfs => bfs::search(task, limits),
     };
