@@ -14,15 +14,30 @@
 use crate::ast::{Domain, Problem};
 use crate::deadline::Clock;
 use crate::ground::{ground_with, GroundError, GroundStats};
+use crate::heuristics::ff::Ff;
+use crate::heuristics::lmcount::LmCount;
 use crate::heuristics::{HeuristicError, HeuristicKind};
+use crate::kinds::named_kinds;
 use crate::plan::{Cost, Plan, PlanStep};
-use crate::search::{search, Limits, Outcome, SearchKind, Statistics};
+use crate::search::{
+    search, search_alternating, Limits, Outcome, SearchKind, SearchResult, Statistics,
+};
 use crate::task::Task;
 use std::time::{Duration, Instant};
+
+named_kinds! {
+    /// A whole configuration by one name, as Fast Downward's `--alias`.
+    pub enum Alias ("alias") {
+        /// LAMA's first iteration.
+        LamaFirst => "lama-first", "lazy greedy search, h_FF and landmark count (RHW) in alternation, unit costs, preferred operators of h_FF, boosting (Fast Downward's alias)";
+    }
+}
 
 /// How to plan.
 #[derive(Clone, Debug)]
 pub struct Options {
+    /// A named configuration; when given, `search`, `heuristic` and `weight` are ignored.
+    pub alias: Option<Alias>,
     /// The search engine.
     pub search: SearchKind,
     /// The heuristic; `None` picks LM-cut, or h_max where the task has conditional effects or
@@ -42,6 +57,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
+            alias: None,
             search: SearchKind::AStar,
             heuristic: None,
             weight: 1,
@@ -72,8 +88,10 @@ pub struct Solution {
     pub plan: Plan,
     /// Its cost, as the IPC cost line states it.
     pub cost: Cost,
-    /// The heuristic that was used.
+    /// The heuristic that was used (the first, under an alias).
     pub heuristic: HeuristicKind,
+    /// The alias that was used.
+    pub alias: Option<Alias>,
     /// Grounded task sizes.
     pub ground: GroundStats,
     /// Seconds spent grounding.
@@ -115,6 +133,7 @@ pub fn solve_with(
         plan: Plan { steps: Vec::new() },
         cost: Cost::Unit(0),
         heuristic: options.heuristic.unwrap_or(HeuristicKind::LmCut),
+        alias: options.alias,
         ground: GroundStats::default(),
         grounding_time,
         statistics: Statistics::default(),
@@ -130,38 +149,34 @@ pub fn solve_with(
     let grounding_time = start.elapsed().as_secs_f64();
     let task = grounded.task;
     let heuristic_kind =
-        options
-            .heuristic
-            .unwrap_or(if task.has_conditional_effects() || task.has_axioms() {
-                HeuristicKind::HMax
-            } else {
-                HeuristicKind::LmCut
-            });
-    let mut heuristic = heuristic_kind.build(&task)?;
-    if deadline.expired() {
-        drop(heuristic);
-        return Ok(Solution {
-            ground: grounded.stats,
-            ..out_of_time(grounding_time, task)
-        });
-    }
+        match options.alias {
+            Some(Alias::LamaFirst) => HeuristicKind::Ff,
+            None => options.heuristic.unwrap_or(
+                if task.has_conditional_effects() || task.has_axioms() {
+                    HeuristicKind::HMax
+                } else {
+                    HeuristicKind::LmCut
+                },
+            ),
+        };
     let result = if grounded.goal_unreachable {
-        crate::search::SearchResult {
+        SearchResult {
             outcome: Outcome::Unsolvable,
             plan: Vec::new(),
             cost: 0,
             statistics: Statistics::default(),
         }
     } else {
-        search(
-            &task,
-            options.search,
-            heuristic.as_mut(),
-            options.weight,
-            limits,
-        )
+        match run(&task, options, heuristic_kind, &deadline, limits)? {
+            Some(result) => result,
+            None => {
+                return Ok(Solution {
+                    ground: grounded.stats,
+                    ..out_of_time(grounding_time, task)
+                })
+            }
+        }
     };
-    drop(heuristic);
     let steps: Vec<PlanStep> = result
         .plan
         .iter()
@@ -179,11 +194,49 @@ pub fn solve_with(
         plan: Plan { steps },
         cost,
         heuristic: heuristic_kind,
+        alias: options.alias,
         ground: grounded.stats,
         grounding_time,
         statistics: result.statistics,
         task,
     })
+}
+
+/// Builds the evaluators and searches; `None` when the time limit ran out while building them.
+fn run(
+    task: &Task,
+    options: &Options,
+    heuristic_kind: HeuristicKind,
+    deadline: &crate::deadline::Deadline,
+    limits: &mut Limits<'_>,
+) -> Result<Option<SearchResult>, PlannerError> {
+    match options.alias {
+        Some(Alias::LamaFirst) => {
+            let mut ff = Ff::with_costs(task, true);
+            let mut landmarks = LmCount::new(task, false);
+            if deadline.expired() {
+                return Ok(None);
+            }
+            Ok(Some(search_alternating(
+                task,
+                &mut [&mut ff, &mut landmarks],
+                limits,
+            )))
+        }
+        None => {
+            let mut heuristic = heuristic_kind.build(task)?;
+            if deadline.expired() {
+                return Ok(None);
+            }
+            Ok(Some(search(
+                task,
+                options.search,
+                heuristic.as_mut(),
+                options.weight,
+                limits,
+            )))
+        }
+    }
 }
 
 /// A plan step from an operator name `(action arg ...)`.

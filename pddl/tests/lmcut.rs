@@ -17,19 +17,9 @@ fn incremental_lmcut_equals_the_recomputation_on_every_domains_first_problem() {
         return;
     };
     let mut domains = 0;
-    let mut folders: Vec<_> = std::fs::read_dir(&dir)
-        .expect("benchmarks are readable")
-        .map(|entry| entry.expect("entry").path())
-        .filter(|path| path.is_dir())
-        .collect();
-    folders.sort();
-    for folder in folders {
-        let problem_path = common::pddl_files(&folder)
-            .into_iter()
-            .find(|path| !path.to_string_lossy().contains("domain"))
-            .expect("a problem file");
+    for (domain_path, problem_path) in common::first_problems(&dir, 1) {
         let read = |path: &std::path::Path| std::fs::read_to_string(path).expect("readable");
-        let domain = parse_domain(&read(&common::domain_for(&problem_path))).expect("parses");
+        let domain = parse_domain(&read(&domain_path)).expect("parses");
         let problem = parse_problem(&read(&problem_path)).expect("parses");
         let task = apf_pddl::ground::ground(&domain, &problem)
             .expect("grounds")

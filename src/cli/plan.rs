@@ -8,7 +8,7 @@ use apf::atomic_write::write_atomic;
 use apf_pddl::deadline::{Clock, Deadline};
 use apf_pddl::heuristics::HeuristicKind;
 use apf_pddl::plan::write_plan;
-use apf_pddl::planner::{solve_with, Options, PlannerError};
+use apf_pddl::planner::{solve_with, Alias, Options, PlannerError};
 use apf_pddl::search::{Limits, Outcome, Progress, SearchKind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -21,10 +21,14 @@ pub struct Request {
     /// `domain_PROBLEM`, ...).
     #[arg(num_args = 1..=2, required = true, value_name = "[DOMAIN] PROBLEM")]
     pub files: Vec<PathBuf>,
+    /// A whole configuration, as Fast Downward's `--alias`: lama-first. Overrides --search,
+    /// --heuristic and --weight.
+    #[arg(long)]
+    pub alias: Option<Alias>,
     /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
     #[arg(long, default_value = "astar")]
     pub search: SearchKind,
-    /// Heuristic: lmcut, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
+    /// Heuristic: lmcut, lmcount, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
     /// with conditional effects].
     #[arg(long)]
     pub heuristic: Option<HeuristicKind>,
@@ -86,6 +90,7 @@ pub fn run(request: &Request) -> u8 {
         Err(code) => return code,
     };
     let options = Options {
+        alias: request.alias,
         search: request.search,
         heuristic: request.heuristic,
         weight: request.weight,
@@ -132,7 +137,10 @@ pub fn run(request: &Request) -> u8 {
         solution.ground.reachable_atoms,
         solution.grounding_time
     );
-    errln!("search: {} with {}", request.search, solution.heuristic);
+    match request.alias {
+        Some(alias) => errln!("search: {alias}"),
+        None => errln!("search: {} with {}", request.search, solution.heuristic),
+    }
     errln!(
         "expanded {}, generated {}, evaluated {}, reopened {}, dead ends {}, states {}",
         statistics.expanded,
@@ -188,7 +196,7 @@ fn write_stats(
     start: Instant,
 ) -> Result<(), String> {
     let stats = serde_json::json!({
-        "search": request.search.name(),
+        "search": request.alias.map_or(request.search.name(), Alias::name),
         "heuristic": solution.heuristic.name(),
         "outcome": solution.outcome,
         "exit_code": solution.outcome.exit_code(),

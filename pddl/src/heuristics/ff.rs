@@ -12,13 +12,21 @@ pub struct Ff<'t> {
     preferred: Vec<OperatorId>,
     marked: Vec<bool>,
     in_plan: Vec<bool>,
+    unit: bool,
 }
 
 impl<'t> Ff<'t> {
     /// The heuristic for `task`.
     pub fn new(task: &'t Task) -> Self {
-        let relaxation = Relaxation::new(task);
+        Self::with_costs(task, false)
+    }
+
+    /// h_FF with every operator costing 1 when `unit` (as LAMA and Fast Downward's
+    /// `ff(transform=adapt_costs(one))` count it).
+    pub fn with_costs(task: &'t Task, unit: bool) -> Self {
+        let relaxation = Relaxation::with_costs(task, unit);
         Ff {
+            unit,
             task,
             marked: vec![false; relaxation.fact_count()],
             in_plan: vec![false; task.operators.len()],
@@ -60,10 +68,13 @@ impl Heuristic for Ff<'_> {
                 }
             }
         }
-        let cost = plan
-            .iter()
-            .map(|op| self.task.operators[op.index()].cost)
-            .sum();
+        let cost = if self.unit {
+            plan.len() as u64
+        } else {
+            plan.iter()
+                .map(|op| self.task.operators[op.index()].cost)
+                .sum()
+        };
         for op in &plan {
             self.in_plan[op.index()] = false;
         }

@@ -8,6 +8,7 @@
 //! | [`hadd`] | sum of the goals' relaxed costs | no |
 //! | [`ff`] | cost of a relaxed plan from `hadd`'s best supporters, with preferred operators (Hoffmann & Nebel) | no |
 //! | [`lmcut`] | landmark cut (Helmert & Domshlak 2009) | yes |
+//! | [`lmcount`] | landmarks ([`landmarks`], RHW) not yet reached or needed again, with preferred operators (LAMA) | no |
 //!
 //! The relaxation ignores deletes and negative conditions. Conditional effects enter the
 //! relaxation as one unary operator per effect with the effect's condition added to the
@@ -22,18 +23,44 @@ pub mod ff;
 pub mod goal_count;
 pub mod hadd;
 pub mod hmax;
+pub mod landmarks;
 mod lists;
+pub mod lmcount;
 pub mod lmcut;
 mod queue;
 mod relaxed;
 
 use crate::kinds::named_kinds;
-use crate::task::{OperatorId, Task};
+use crate::task::{OperatorId, StateId, Task};
 
 /// An estimate of the cost to the goal.
 pub trait Heuristic {
     /// The estimate for `state`, `None` when the goal is unreachable from it.
     fn evaluate(&mut self, state: &[u64]) -> Option<u64>;
+
+    /// The estimate for registered state `id`. Path-dependent heuristics (landmark count) use
+    /// what [`Heuristic::notify_initial`] and [`Heuristic::notify_transition`] told them about
+    /// `id`; the rest ignore it.
+    fn evaluate_state(&mut self, id: StateId, state: &[u64]) -> Option<u64> {
+        let _ = id;
+        self.evaluate(state)
+    }
+
+    /// The search registered the initial state as `id`.
+    fn notify_initial(&mut self, id: StateId, state: &[u64]) {
+        let _ = (id, state);
+    }
+
+    /// The search generated `child` (`child_state`) from `parent` by `op`.
+    fn notify_transition(
+        &mut self,
+        parent: StateId,
+        op: OperatorId,
+        child: StateId,
+        child_state: &[u64],
+    ) {
+        let _ = (parent, op, child, child_state);
+    }
 
     /// Operators the last evaluation recommends (applicable in that state); empty for most.
     fn preferred_operators(&self) -> &[OperatorId] {
@@ -59,6 +86,8 @@ named_kinds! {
         Ff => "ff", "cost of a relaxed plan, with preferred operators";
         /// [`lmcut`]
         LmCut => "lmcut", "landmark cut (admissible)";
+        /// [`lmcount`]
+        LmCount => "lmcount", "landmarks (RHW) still to reach, with preferred operators";
     }
 }
 
@@ -72,6 +101,7 @@ impl HeuristicKind {
             HeuristicKind::HAdd => Box::new(hadd::HAdd::new(task)),
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
             HeuristicKind::LmCut => Box::new(lmcut::LmCut::new(task)?),
+            HeuristicKind::LmCount => Box::new(lmcount::LmCount::new(task, true)),
         })
     }
 }

@@ -43,15 +43,22 @@ const NO_SUPPORTER: u32 = u32::MAX;
 
 impl Relaxation {
     pub fn new(task: &Task) -> Self {
+        Self::with_costs(task, false)
+    }
+
+    /// The relaxation with every operator costing 1 when `unit` (Fast Downward's
+    /// `adapt_costs(one)`), else its own cost.
+    pub fn with_costs(task: &Task, unit: bool) -> Self {
         let mut unary = Vec::new();
         for (index, op) in task.operators.iter().enumerate() {
             let operator = OperatorId(index as u32);
+            let cost = if unit { 1 } else { op.cost };
             let base: Vec<usize> = op.precondition.iter().map(|f| f.index()).collect();
             for &effect in &op.add {
                 unary.push(Unary {
                     precondition: base.clone(),
                     effect: effect.index(),
-                    cost: op.cost,
+                    cost,
                     operator: Some(operator),
                 });
             }
@@ -64,7 +71,7 @@ impl Relaxation {
                     unary.push(Unary {
                         precondition: precondition.clone(),
                         effect: effect.index(),
-                        cost: op.cost,
+                        cost,
                         operator: Some(operator),
                     });
                 }

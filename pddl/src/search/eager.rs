@@ -57,7 +57,8 @@ pub fn search(
     let mut space = Space::new(task);
     let root = space.root;
     space.statistics.evaluated += 1;
-    let Some(h0) = heuristic.evaluate(space.registry.get(root)) else {
+    heuristic.notify_initial(root, space.registry.get(root));
+    let Some(h0) = heuristic.evaluate_state(root, space.registry.get(root)) else {
         space.statistics.dead_ends += 1;
         return space.failed(Outcome::Unsolvable);
     };
@@ -94,7 +95,9 @@ pub fn search(
                     h_cache.push(UNSEEN);
                     closed.push(false);
                     space.parents.push((id, op));
-                } else if !order.reopens() {
+                }
+                heuristic.notify_transition(id, op, child, next);
+                if !new && !order.reopens() {
                     return ControlFlow::Continue(());
                 }
                 let child_g = parent_g + task.operators[op.index()].cost;
@@ -103,10 +106,11 @@ pub fn search(
                 }
                 if h_cache[child.index()] == UNSEEN {
                     space.statistics.evaluated += 1;
-                    h_cache[child.index()] = heuristic.evaluate(next).unwrap_or_else(|| {
-                        space.statistics.dead_ends += 1;
-                        DEAD_END
-                    });
+                    h_cache[child.index()] =
+                        heuristic.evaluate_state(child, next).unwrap_or_else(|| {
+                            space.statistics.dead_ends += 1;
+                            DEAD_END
+                        });
                     if watch.evaluated() {
                         return ControlFlow::Break(());
                     }

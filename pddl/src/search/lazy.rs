@@ -1,85 +1,126 @@
 //! Lazy greedy best-first search with preferred operators, as Fast Downward's `lazy_greedy`.
 //!
 //! Successors enter the open lists with their parent's h and are evaluated only when taken
-//! out. Two open lists: all successors, and those reached by a preferred operator of the
-//! parent. They alternate, and each time h improves the preferred list gets a boost of 1,000
-//! extra turns, which is Fast Downward's default.
+//! out. Each evaluator has two open lists — all successors, and those reached by a preferred
+//! operator of the parent (the union of every evaluator's preferred operators) — and the lists
+//! take turns as Fast Downward's alternation open list does: the list used least so far goes
+//! next, and each time some evaluator's best h improves, every preferred list gets 1,000 extra
+//! turns (boosting, Fast Downward's default). With h_FF and landmark count this is LAMA's first
+//! iteration (`lama-first`).
 
-use super::registry::StateId;
 use super::space::Space;
 use super::{Limits, Outcome, SearchResult, Watch};
 use crate::heuristics::Heuristic;
-use crate::task::{OperatorId, Task};
+use crate::task::{OperatorId, StateId, Task};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-const BOOST: u64 = 1000;
+const BOOST: i64 = 1000;
 
-type Entry = Reverse<(u64, u64, StateId, OperatorId)>;
+/// One open list: (parent's h, insertion order, parent, operator), smallest first.
+#[derive(Default)]
+struct OpenList {
+    heap: BinaryHeap<Reverse<(u64, u64, StateId, OperatorId)>>,
+    preferred_only: bool,
+    /// Turns taken, less boosts: the smallest goes next.
+    priority: i64,
+}
 
-/// Runs lazy GBFS on `task`.
-pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_>) -> SearchResult {
+/// Runs lazy GBFS on `task` with `evaluators` (at least one) in alternation.
+pub fn search(
+    task: &Task,
+    evaluators: &mut [&mut dyn Heuristic],
+    limits: &mut Limits<'_>,
+) -> SearchResult {
     let mut watch = Watch::new(limits);
     let mut space = Space::new(task);
     let root = space.root;
+    let count = evaluators.len();
+    let mut lists: Vec<OpenList> = (0..2 * count)
+        .map(|index| OpenList {
+            preferred_only: index >= count,
+            ..OpenList::default()
+        })
+        .collect();
     let mut closed = vec![false];
-    let mut all: BinaryHeap<Entry> = BinaryHeap::new();
-    let mut preferred: BinaryHeap<Entry> = BinaryHeap::new();
+    let mut best = vec![u64::MAX; count];
+    let mut values = vec![0u64; count];
     let mut sequence = 0u64;
-    let mut best = u64::MAX;
-    let mut boost = 0u64;
-    let mut turn = 0u64;
     let mut applicable = Vec::new();
     let mut preferred_ops = Vec::new();
     let mut state = space.registry.get(root).to_vec();
+    let mut parent_state = Vec::new();
     let mut current = root;
     let mut next = Vec::new();
+    for evaluator in evaluators.iter_mut() {
+        evaluator.notify_initial(root, &state);
+    }
     loop {
-        // Evaluate the current state and expand it.
         if !closed[current.index()] {
             closed[current.index()] = true;
             space.statistics.evaluated += 1;
-            if let Some(h) = heuristic.evaluate(&state) {
+            let mut dead = false;
+            for (evaluator, value) in evaluators.iter_mut().zip(&mut values) {
+                match evaluator.evaluate_state(current, &state) {
+                    Some(h) => *value = h,
+                    None => dead = true,
+                }
+            }
+            if dead {
+                space.statistics.dead_ends += 1;
+            } else {
                 if task.is_goal(&state) {
                     return space.solved(current);
                 }
-                if h < best {
-                    best = h;
-                    boost += BOOST;
+                let mut progress = false;
+                for (best, &value) in best.iter_mut().zip(&values) {
+                    if value < *best {
+                        *best = value;
+                        progress = true;
+                    }
+                }
+                if progress {
+                    for list in lists.iter_mut().filter(|list| list.preferred_only) {
+                        list.priority -= BOOST;
+                    }
                 }
                 preferred_ops.clear();
-                preferred_ops.extend_from_slice(heuristic.preferred_operators());
+                for evaluator in evaluators.iter() {
+                    preferred_ops.extend_from_slice(evaluator.preferred_operators());
+                }
                 preferred_ops.sort_unstable();
+                preferred_ops.dedup();
                 space.statistics.expanded += 1;
                 space.successors.applicable(task, &state, &mut applicable);
                 for &op in &applicable {
                     sequence += 1;
-                    let entry = Reverse((h, sequence, current, op));
-                    if preferred_ops.binary_search(&op).is_ok() {
-                        preferred.push(entry);
+                    let is_preferred = preferred_ops.binary_search(&op).is_ok();
+                    for (index, list) in lists.iter_mut().enumerate() {
+                        if !list.preferred_only || is_preferred {
+                            let entry = (values[index % count], sequence, current, op);
+                            list.heap.push(Reverse(entry));
+                        }
                     }
-                    all.push(entry);
                 }
-            } else {
-                space.statistics.dead_ends += 1;
             }
         }
-        if let Some(outcome) = watch.check(best, &space.statistics) {
+        if let Some(outcome) = watch.check(best[0], &space.statistics) {
             return space.failed(outcome);
         }
-        // Take the next successor: preferred while boosted or on alternate turns.
-        turn += 1;
-        let use_preferred = !preferred.is_empty() && (boost > 0 || turn % 2 == 0);
-        let entry = if use_preferred {
-            boost = boost.saturating_sub(1);
-            preferred.pop()
-        } else {
-            all.pop().or_else(|| preferred.pop())
-        };
-        let Some(Reverse((_, _, parent, op))) = entry else {
+        // The least used non-empty list goes next (the first among equals).
+        let Some(list) = lists
+            .iter_mut()
+            .filter(|list| !list.heap.is_empty())
+            .min_by_key(|list| list.priority)
+        else {
             return space.failed(Outcome::Unsolvable);
         };
-        let parent_state = space.registry.get(parent).to_vec();
+        list.priority += 1;
+        let Some(Reverse((_, _, parent, op))) = list.heap.pop() else {
+            return space.failed(Outcome::Unsolvable);
+        };
+        parent_state.clear();
+        parent_state.extend_from_slice(space.registry.get(parent));
         next.clear();
         next.extend_from_slice(&parent_state);
         task.apply_into(&task.operators[op.index()], &parent_state, &mut next);
@@ -88,6 +129,9 @@ pub fn search(task: &Task, heuristic: &mut dyn Heuristic, limits: &mut Limits<'_
         if new {
             space.parents.push((parent, op));
             closed.push(false);
+        }
+        for evaluator in evaluators.iter_mut() {
+            evaluator.notify_transition(parent, op, child, &next);
         }
         if closed[child.index()] {
             continue;

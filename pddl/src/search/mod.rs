@@ -243,17 +243,32 @@ pub fn search(
     weight: u64,
     limits: &mut Limits<'_>,
 ) -> SearchResult {
-    let start = Instant::now();
-    let mut result = match kind {
+    timed(|| match kind {
         SearchKind::AStar => eager::search(task, heuristic, Order::AStar { weight: 1 }, limits),
         SearchKind::WeightedAStar => {
             let weight = weight.max(1);
             eager::search(task, heuristic, Order::AStar { weight }, limits)
         }
         SearchKind::Gbfs => eager::search(task, heuristic, Order::Greedy, limits),
-        SearchKind::LazyGbfs => lazy::search(task, heuristic, limits),
+        SearchKind::LazyGbfs => lazy::search(task, &mut [heuristic], limits),
         SearchKind::Bfs => bfs::search(task, limits),
-    };
+    })
+}
+
+/// Lazy greedy best-first search with several evaluators in alternation (see [`lazy`]), as
+/// `lama-first` runs it.
+pub fn search_alternating(
+    task: &Task,
+    evaluators: &mut [&mut dyn Heuristic],
+    limits: &mut Limits<'_>,
+) -> SearchResult {
+    timed(|| lazy::search(task, evaluators, limits))
+}
+
+/// Runs `engine` and records its time and the process's peak memory.
+fn timed(engine: impl FnOnce() -> SearchResult) -> SearchResult {
+    let start = Instant::now();
+    let mut result = engine();
     result.statistics.search_time = start.elapsed().as_secs_f64();
     result.statistics.peak_memory_kib = peak_resident_kib();
     result

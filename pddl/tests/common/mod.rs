@@ -192,3 +192,23 @@ pub fn token_shuffles(text: &str, rng: &mut ChaCha8Rng, count: usize) -> Vec<Str
         })
         .collect()
 }
+
+/// The first `count` problem files (by name) of each domain folder under `dir`, with their
+/// domain files, folder by folder.
+pub fn first_problems(dir: &Path, count: usize) -> Vec<(PathBuf, PathBuf)> {
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("benchmarks are readable")
+        .map(|entry| entry.expect("benchmark entry is readable").path())
+        .filter(|path| path.is_dir())
+        .collect();
+    folders.sort();
+    let mut problems = Vec::new();
+    for folder in folders {
+        let files = pddl_files(&folder)
+            .into_iter()
+            .filter(|path| !path.to_string_lossy().contains("domain"))
+            .take(count);
+        problems.extend(files.map(|problem| (domain_for(&problem), problem)));
+    }
+    problems
+}
