@@ -129,8 +129,8 @@ impl Relaxed {
                 }
             }
         };
-        for op in 0..unsatisfied.len() {
-            if unsatisfied[op] == 0 {
+        for (op, &count) in unsatisfied.iter().enumerate() {
+            if count == 0 {
                 fire(op, &mut reached, &mut pending);
             }
         }
