@@ -6,12 +6,12 @@ use super::exit;
 use super::output::outln;
 use super::run_report::{Report, Step};
 use super::scene::{load_scene, Loaded, SceneSource};
-use apf::agent::AgentConfig;
-use apf::agent::StepRecord;
+use apf::agent::{AgentConfig, StepRecord};
 use apf::eval::agent::{trial, TrialResult};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_problem;
 use apf::scene::{read_scene, Pose2, Scene, BUNDLED_DOMAIN};
+
 use apf::sim::{SimConfig, Surprise};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -25,23 +25,23 @@ const DEMO_PROBLEM: &str = include_str!("../../problems/cluttered-tower-of-colga
 pub struct WorldOptions {
     /// The camera (default: the bundled Kinect v1 on a PR2's head).
     #[arg(long, value_name = "FILE")]
-    pub camera: Option<PathBuf>,
+    camera: Option<PathBuf>,
     /// The seed of the world's noise and failures and of the filter.
     #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    seed: u64,
     /// Probability that a grasp fails (the object drops to a random free spot).
     #[arg(long, default_value_t = 0.0, value_name = "P", value_parser = super::values::probability, allow_hyphen_values = true)]
-    pub failure_rate: f64,
+    failure_rate: f64,
     /// Standard deviation of where placed objects land, millimetres.
     #[arg(long, default_value_t = 2.0, value_name = "MM", value_parser = super::values::non_negative, allow_hyphen_values = true)]
-    pub placement_noise: f64,
+    placement_noise: f64,
     /// An object that appears mid-task: NAME:GEOMETRY@X,Y[@STEP] (metres on the table; before
     /// observation STEP, default 1). Repeatable. The agent knows it may appear.
     #[arg(long, value_name = "SPEC")]
-    pub surprise: Vec<String>,
+    surprise: Vec<String>,
     /// Actions at most before the agent gives up.
     #[arg(long, default_value_t = 30)]
-    pub max_actions: usize,
+    max_actions: usize,
 }
 
 /// What `apf run` is asked.
@@ -67,7 +67,8 @@ pub struct DemoRequest {
     out: Option<PathBuf>,
 }
 
-/// Runs `apf run`: 0 the goal holds in the ground truth at the end, 1 it does not, 31 bad input.
+/// Runs `apf run`: 0 the agent stopped at its goal and the goal holds in the ground truth, 1
+/// otherwise (not reached, no plan, gave up, refused — the reason printed), 31 bad input.
 pub fn run(request: &Request) -> CliResult {
     let Loaded {
         scene,
@@ -177,7 +178,10 @@ fn execute(
     );
     progress.enable_steady_tick(std::time::Duration::from_millis(120));
     progress.set_message("step 0: observing and estimating…");
+    let mut write_failure: Option<String> = None;
+    let mut records: Vec<StepRecord> = Vec::new();
     let mut steps: Vec<Step> = Vec::new();
+    let mut log = Log::default();
     let result = trial(
         scene,
         domain,
@@ -186,13 +190,23 @@ fn execute(
         sim,
         &agent,
         &mut |record, observed, estimate| {
+            for line in log.lines(record) {
+                if progress.is_hidden() {
+                    outln!("{line}");
+                } else {
+                    progress.println(line);
+                }
+            }
             progress.set_message(format!(
-                "step {}: p = {:.3} → {}; step {}: observing and estimating…",
-                record.step,
-                record.probability,
-                record.action.as_deref().unwrap_or("(goal holds)"),
+                "step {}: observing and estimating…",
                 record.step + 1
             ));
+            records.push(record.clone());
+            if let Some(dir) = out {
+                if let Err(error) = write_partial_timeline(dir, scene, options, &records) {
+                    write_failure.get_or_insert(error);
+                }
+            }
             steps.push(Step {
                 record: record.clone(),
                 observed: observed.clone(),
@@ -202,18 +216,17 @@ fn execute(
     );
     progress.finish_and_clear();
     let result = result.map_err(CliError::input)?;
-    let records: Vec<&StepRecord> = steps.iter().map(|step| &step.record).collect();
-    for line in log_lines(&records, &result.events) {
-        outln!("{line}");
-    }
     print_summary(&result);
     if let Some(dir) = out {
+        if let Some(message) = write_failure {
+            return Err(CliError::Output(message));
+        }
         let working = camera.downsampled(agent.filter.downsample);
         let report = Report {
             dir,
             scene,
             database,
-            options,
+            summary: summary(scene, options, &result),
             result: &result,
             steps: &steps,
             camera: &working,
@@ -222,82 +235,51 @@ fn execute(
         report.write()?;
         outln!("report: {}", dir.join("index.html").display());
     }
-    code(if result.goal_in_truth {
+    code(if result.succeeded() {
         exit::SUCCESS
     } else {
         exit::INVALID
     })
 }
 
-/// The run's log, step by step: the estimate and the action, the world's events at the step
-/// they happened, the estimated graph whenever it changes, and once a note when the world's
-/// object is not the one the action names but an identical one.
-fn log_lines(records: &[&StepRecord], events: &[String]) -> Vec<String> {
-    // The world logs one event per executed action, and one per arrival, which names the
-    // observation it came before.
-    let mut actions = events.iter().filter(|e| !e.starts_with("observation "));
-    let arrivals: Vec<&String> = events
-        .iter()
-        .filter(|e| e.starts_with("observation "))
-        .collect();
-    let mut lines = Vec::new();
-    let mut previous: Option<&str> = None;
-    let mut swap_noted = false;
-    for record in records {
-        let prefix = format!("observation {}:", record.step);
-        for arrival in arrivals.iter().filter(|e| e.starts_with(&prefix)) {
-            lines.push(format!("  world: {arrival}"));
-        }
-        if previous != Some(record.estimate.as_str()) {
+/// What the log adds to each step's line: the estimated graph when it changes, and once a
+/// note when the world moved an object identical to the one the action names.
+#[derive(Default)]
+struct Log {
+    graph: Option<String>,
+    swap_noted: bool,
+}
+
+impl Log {
+    /// A step's lines: the graph if new, the step, what was noticed, the world's events.
+    fn lines(&mut self, record: &StepRecord) -> Vec<String> {
+        let mut lines = Vec::new();
+        if self.graph.as_deref() != Some(record.estimate.as_str()) {
             let graph = record.estimate.as_str();
             lines.push(format!(
                 "step {}: estimated graph {}",
                 record.step,
                 graph.strip_suffix(" | absent: ").unwrap_or(graph)
             ));
-            previous = Some(&record.estimate);
+            self.graph = Some(record.estimate.clone());
         }
-        lines.push(format!(
-            "step {}: estimate p = {:.3}{} ({} iterations, {:.2} s){} → {}{}",
-            record.step,
-            record.probability,
-            if record.converged {
-                ""
-            } else {
-                ", not converged"
-            },
-            record.iterations,
-            record.estimation_seconds,
-            if record.replanned {
-                " — the world departed from the plan: replanned"
-            } else {
-                ""
-            },
-            record.action.as_deref().unwrap_or("(goal holds)"),
-            match record.action_succeeded {
-                Some(false) => " ✗ (failed)",
-                _ => "",
-            }
-        ));
-        let Some(action) = &record.action else {
-            continue;
-        };
-        let Some(event) = actions.next() else {
-            continue;
-        };
-        lines.push(format!("  world: {event}"));
-        if let (false, Some(named), Some(moved)) =
-            (swap_noted, action_object(action), event_object(event))
-        {
-            if named != moved {
-                lines.push(format!(
-                    "  note: the world's `{moved}` is what the estimate calls `{named}`: identical objects are told apart only by where they stand, so their names may swap; the goal counts them as interchangeable"
-                ));
-                swap_noted = true;
+        lines.push(step_line(record));
+        lines.extend(record.noticed.iter().map(|n| format!("  noticed: {n}")));
+        for event in &record.events {
+            lines.push(format!("  world: {event}"));
+            let named = record.action.as_deref().and_then(action_object);
+            if let (false, Some(named), Some(moved)) = (self.swap_noted, named, event_object(event))
+            {
+                if named != moved && (event.starts_with("picked") || event.starts_with("placed")) {
+                    lines.push(format!(
+                        "  note: the world's `{moved}` is what the estimate calls `{named}`: identical objects are told apart only by where they stand, so their names may swap; the goal counts them as interchangeable"
+                    ));
+                    self.swap_noted = true;
+                }
             }
         }
+        lines
     }
-    lines
 }
 
 /// The object an action moves: its second argument (the first is the robot).
@@ -315,17 +297,115 @@ fn event_object(event: &str) -> Option<&str> {
     Some(&event[start..end])
 }
 
+/// One line a step: what the agent believed and what it did.
+fn step_line(record: &StepRecord) -> String {
+    let action = match (&record.action, record.goal_holds) {
+        (Some(action), _) => action.clone(),
+        (None, true) => "the goal holds in the estimate".to_string(),
+        (None, false) => "stops".to_string(),
+    };
+    format!(
+        "step {}: estimate p = {:.3}{} ({} iterations{}, {:.2} s){} → {}{}",
+        record.step,
+        record.probability,
+        if record.converged {
+            ""
+        } else {
+            ", not converged"
+        },
+        record.iterations,
+        match record.looks {
+            0 => String::new(),
+            n => format!(", looked again {n}×"),
+        },
+        record.estimation_seconds,
+        if record.replanned {
+            " — the world departed from the plan: replanned"
+        } else {
+            ""
+        },
+        action,
+        match record.action_succeeded {
+            Some(false) => " ✗ (failed)",
+            _ => "",
+        }
+    )
+}
+
+/// The run's settings, for the report.
+fn settings(scene: &Scene, options: &WorldOptions) -> serde_json::Value {
+    serde_json::json!({
+        "problem": scene.name,
+        "seed": options.seed,
+        "failure_rate": options.failure_rate,
+        "placement_noise_mm": options.placement_noise,
+    })
+}
+
+/// timeline.json while the run goes on: the steps so far, so a killed run leaves what it did.
+fn write_partial_timeline(
+    dir: &Path,
+    scene: &Scene,
+    options: &WorldOptions,
+    steps: &[StepRecord],
+) -> Result<(), String> {
+    let mut summary = settings(scene, options);
+    summary["finished"] = serde_json::Value::Bool(false);
+    let timeline = serde_json::json!({ "summary": summary, "steps": steps });
+    let text = serde_json::to_string_pretty(&timeline).map_err(|e| e.to_string())?;
+    let path = dir.join("timeline.json");
+    apf::atomic_write::write_atomic(&path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
 fn print_summary(result: &TrialResult) {
     let outcome = &result.outcome;
     outln!("{}", outcome.message);
+    let failing = if result.failing_in_truth.is_empty() {
+        String::new()
+    } else {
+        format!(" (failing: {})", result.failing_in_truth.join(" "))
+    };
     outln!(
-        "goal in the ground truth: {}; {} actions ({} at least), {} replans; {:.2} s ({:.2} s estimating, {:.3} s planning)",
+        "goal in the ground truth: {}{failing}; {} actions ({} at least, identical objects interchangeable), {} replans, {} looks again, {} failures noticed; {:.2} s ({:.2} s estimating, {:.3} s planning)",
         if result.goal_in_truth { "reached" } else { "NOT reached" },
         outcome.actions,
         result.fewest_actions.map_or("?".into(), |n| n.to_string()),
         outcome.replans,
+        outcome.looks,
+        outcome.failures_noticed,
         result.seconds,
         outcome.estimation_seconds,
         outcome.planning_seconds
     );
+}
+
+/// summary.json's content: the settings and how the run went.
+fn summary(scene: &Scene, options: &WorldOptions, result: &TrialResult) -> serde_json::Value {
+    let mut summary = settings(scene, options);
+    let extra = serde_json::json!({
+        "finished": true,
+        "succeeded": result.succeeded(),
+        "stop": result.outcome.stop,
+        "goal_in_truth": result.goal_in_truth,
+        "goal_in_estimate": result.outcome.goal_reached,
+        "failing_in_truth": result.failing_in_truth,
+        "truth_start": result.truth_start,
+        "truth_end": result.truth_end,
+        "estimate_end": result.outcome.steps.last().map(|s| s.axioms.clone()),
+        "actions": result.outcome.actions,
+        "fewest_actions": result.fewest_actions,
+        "replans": result.outcome.replans,
+        "looks": result.outcome.looks,
+        "failures_noticed": result.outcome.failures_noticed,
+        "seconds": result.seconds,
+        "estimation_seconds": result.outcome.estimation_seconds,
+        "planning_seconds": result.outcome.planning_seconds,
+        "message": result.outcome.message,
+        "events": result.events,
+    });
+    if let (Some(summary), Some(extra)) = (summary.as_object_mut(), extra.as_object()) {
+        summary.extend(extra.clone());
+    }
+    summary
 }

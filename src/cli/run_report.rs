@@ -3,7 +3,6 @@
 //! self-contained page with all of it for people.
 
 use super::error::CliError;
-use super::run::WorldOptions;
 use apf::agent::StepRecord;
 use apf::eval::agent::TrialResult;
 use apf::geometry::GeometryDb;
@@ -34,8 +33,8 @@ pub struct Report<'a> {
     pub scene: &'a Scene,
     /// The geometry database.
     pub database: &'a GeometryDb,
-    /// How the world behaved.
-    pub options: &'a WorldOptions,
+    /// summary.json's content.
+    pub summary: serde_json::Value,
     /// How the run went.
     pub result: &'a TrialResult,
     /// The steps.
@@ -49,7 +48,7 @@ pub struct Report<'a> {
 impl Report<'_> {
     /// Writes every file of the report.
     pub fn write(&self) -> Result<(), CliError> {
-        let summary = self.summary();
+        let summary = &self.summary;
         self.write_text(
             "summary.json",
             serde_json::to_string_pretty(&summary).map_err(CliError::output)?,
@@ -140,26 +139,6 @@ impl Report<'_> {
         self.write_text("index.html", page.to_html())
     }
 
-    fn summary(&self) -> serde_json::Value {
-        let result = self.result;
-        serde_json::json!({
-            "problem": self.scene.name,
-            "seed": self.options.seed,
-            "failure_rate": self.options.failure_rate,
-            "placement_noise_mm": self.options.placement_noise,
-            "goal_in_truth": result.goal_in_truth,
-            "goal_in_estimate": result.outcome.goal_reached,
-            "actions": result.outcome.actions,
-            "fewest_actions": result.fewest_actions,
-            "replans": result.outcome.replans,
-            "seconds": result.seconds,
-            "estimation_seconds": result.outcome.estimation_seconds,
-            "planning_seconds": result.outcome.planning_seconds,
-            "message": result.outcome.message,
-            "events": result.events,
-        })
-    }
-
     /// The estimated objects of a step, from the MAP state's axioms.
     fn outlines(&self, renderer: &Renderer, record: &StepRecord) -> Vec<Outline> {
         apf::pddl::parse_problem(&record.axioms)
@@ -248,6 +227,12 @@ impl Report<'_> {
                 rows: hypotheses,
             },
         ];
+        if let Some(noticed) = &record.noticed {
+            blocks.push(Block::Text(format!("noticed: {noticed}")));
+        }
+        for event in &record.events {
+            blocks.push(Block::Text(format!("world: {event}")));
+        }
         if !record.plan.is_empty() {
             blocks.push(Block::Table {
                 class: "plan".into(),
