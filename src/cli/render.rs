@@ -32,7 +32,8 @@ pub struct Request {
     /// The noise's seed: the same seed gives the same image.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Write a colour-mapped picture of the depth image for people.
+    /// Write a picture for people: coloured by height above the table, with a colour bar in mm
+    /// and the objects outlined and named.
     #[arg(long, value_name = "PNG")]
     preview: Option<PathBuf>,
     /// Render at a resolution this many times coarser than the camera's (1, 2, 4, ...).
