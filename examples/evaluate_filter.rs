@@ -7,17 +7,22 @@
 //! ```text
 //! cargo run --release --example evaluate_filter -- [--scenes N] [--min K] [--max K]
 //!     [--paper-seeds S] [--out DIR] [--tables-from TRIALS.jsonl]
+//!     [--camera-pose X,Y,Z,QX,QY,QZ,QW] [--table auto|bundled]
 //! ```
+//! `--camera-pose` renders (and estimates) from another pose of the bundled Kinect, in the
+//! table frame; `--table auto` fits the table to each observation instead of giving it, as
+//! `apf estimate --table auto --camera-pose` does.
 //! Defaults: 50 scenes per object count from 3 to 10, 20 seeds per paper scene, results
 //! (Markdown tables, one JSON line per trial, the reliability diagram) in `benches/results/`.
 //! `--tables-from` makes the tables of a trial log again (of a run stopped early, say) without
 //! running anything.
 
 use apf::eval::clutter::{Arrangement, ClutterScene};
-use apf::eval::filter::{trial, Calibration, Row, Trial};
+use apf::eval::filter::{trial, trial_on_fitted_table, Calibration, Row, Trial};
 use apf::filter::FilterConfig;
 use apf::geometry::GeometryDb;
 use apf::scene::{read_scene, SceneGraph};
+use apf::sensor::pose::CameraPose;
 use apf::sensor::{Camera, KinectNoise};
 use rand::SeedableRng;
 use std::fmt::Write as _;
@@ -31,6 +36,8 @@ struct Options {
     paper_seeds: u64,
     out: PathBuf,
     tables_from: Option<PathBuf>,
+    camera_pose: Option<String>,
+    fitted_table: bool,
 }
 
 fn options() -> Options {
@@ -41,6 +48,8 @@ fn options() -> Options {
         paper_seeds: 20,
         out: PathBuf::from("benches/results"),
         tables_from: None,
+        camera_pose: None,
+        fitted_table: false,
     };
     let args: Vec<String> = std::env::args().skip(1).collect();
     for pair in args.chunks(2) {
@@ -57,6 +66,8 @@ fn options() -> Options {
             "--paper-seeds" => options.paper_seeds = number(),
             "--out" => options.out = PathBuf::from(value),
             "--tables-from" => options.tables_from = Some(PathBuf::from(value)),
+            "--camera-pose" => options.camera_pose = Some(value.to_string()),
+            "--table" => options.fitted_table = value == "auto",
             other => panic!("unknown option {other}"),
         }
     }
@@ -86,14 +97,21 @@ fn main() {
 /// Runs every trial, logging each as a JSON line in `filter-trials.jsonl`.
 fn run_all(options: &Options) -> Vec<(String, Trial)> {
     let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
+    let mut camera = Camera::kinect_pr2();
+    if let Some(pose) = &options.camera_pose {
+        camera.pose = CameraPose::parse(pose).expect("--camera-pose").pose;
+    }
     let config = FilterConfig::default();
     let kinect = KinectNoise::default();
     let mut log = std::fs::File::create(options.out.join("filter-trials.jsonl")).expect("log");
     let mut all = Vec::new();
     let mut run = |truth: &SceneGraph, seed: u64, label: &str| {
-        let mut result =
-            trial(truth, &database, &camera, &kinect, &config, seed).expect("the trial runs");
+        let mut result = if options.fitted_table {
+            trial_on_fitted_table(truth, &database, &camera, &kinect, &config, seed)
+                .expect("the trial runs")
+        } else {
+            trial(truth, &database, &camera, &kinect, &config, seed).expect("the trial runs")
+        };
         result.arrangements = ClutterScene::arrangements(truth, &database, &camera);
         let line = serde_json::json!({ "scene": label, "seed": seed, "trial": result });
         writeln!(log, "{line}").expect("log line");

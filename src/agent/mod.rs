@@ -9,8 +9,10 @@
 
 pub mod act;
 pub mod goal;
+mod replay;
 mod run;
 mod world;
 
+pub use replay::ReplayWorld;
 pub use run::{run, AgentConfig, AgentError, Observer, RunOutcome, StepRecord, Task};
 pub use world::{PlaceTarget, Proprioception, RobotAction, World};

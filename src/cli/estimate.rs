@@ -11,7 +11,6 @@ use apf::pddl::{parse_problem, print_problem};
 use apf::render::Renderer;
 use apf::report::{convergence_plot, residual_png, scene_dot, scene_tree, SceneReport};
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
-use apf::sensor::DepthImage;
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -20,9 +19,16 @@ use std::time::Instant;
 /// What `apf estimate` is asked.
 #[derive(clap::Args)]
 pub struct Request {
-    /// The observed depth image: 16-bit grayscale PNG in millimetres, 0 = no reading.
-    #[arg(long, value_name = "PNG")]
-    depth: PathBuf,
+    /// The observed depth image: 16-bit PNG, 32-bit float TIFF or NumPy .npy (units:
+    /// --depth-scale, else detected); 0, NaN and ±∞ are no reading.
+    #[arg(long, value_name = "FILE", required_unless_present = "bag", conflicts_with = "bag")]
+    depth: Option<PathBuf>,
+    #[command(flatten)]
+    bag: super::sensor::BagOptions,
+    #[command(flatten)]
+    frame: super::sensor::FrameChoice,
+    #[command(flatten)]
+    sensor: super::sensor::SensorOptions,
     /// The camera (default: the bundled Kinect v1 on a PR2's head).
     #[arg(long, value_name = "FILE")]
     camera: Option<PathBuf>,
@@ -96,7 +102,7 @@ fn input_error(message: impl std::fmt::Display) -> u8 {
 /// geometry, an unreadable or wrong-sized image, no valid pixel), 74 the report or stdout
 /// could not be written.
 pub fn run(request: &Request) -> u8 {
-    let database = match &request.geometry {
+    let mut database = match &request.geometry {
         Some(path) => match GeometryDb::load(path) {
             Ok(database) => database,
             Err(error) => return input_error(error),
@@ -124,14 +130,25 @@ pub fn run(request: &Request) -> u8 {
             }
         }
     }
-    let camera = match super::input::load_camera(request.camera.as_deref()) {
-        Ok(camera) => camera,
+    let sensed = match super::sensor::read_request(
+        request.depth.as_deref(),
+        request.camera.as_deref(),
+        &request.bag,
+        &request.frame,
+        &request.sensor,
+        request.downsample,
+        &mut database,
+    ) {
+        Ok(sensed) => sensed,
         Err(code) => return code,
     };
-    let observed = match DepthImage::read_png(&request.depth, &camera) {
-        Ok(image) => image.downsampled(request.downsample),
-        Err(error) => return input_error(error),
-    };
+    let (camera, table) = (sensed.camera, sensed.table.as_str());
+    let observed = sensed.image.downsampled(request.downsample);
+    let source = request
+        .depth
+        .as_ref()
+        .or(request.bag.bag.as_ref())
+        .map_or(String::new(), |p| p.display().to_string());
     let goal = match &request.goal {
         Some(text) => match parse_problem(&format!(
             "(define (problem goal) (:domain tabletop) (:init) (:goal {text}))"
@@ -144,7 +161,6 @@ pub fn run(request: &Request) -> u8 {
         None => apf::pddl::ast::Formula::and(vec![]),
     };
     let working = camera.downsampled(request.downsample);
-    let table = "table-top";
     let renderer = match Renderer::new(working, &database, table) {
         Ok(renderer) => renderer,
         Err(error) => return input_error(error),
@@ -178,7 +194,7 @@ pub fn run(request: &Request) -> u8 {
     let start = Instant::now();
     let mut belief = match FactoredBelief::new(model, config.clone(), observed) {
         Ok(belief) => belief,
-        Err(error) => return input_error(format!("{}: {error}", request.depth.display())),
+        Err(error) => return input_error(format!("{source}: {error}")),
     };
     let progress = ProgressBar::new_spinner();
     progress.set_style(
@@ -206,6 +222,9 @@ pub fn run(request: &Request) -> u8 {
         goal,
     };
 
+    for line in &sensed.lines {
+        outln!("{line}");
+    }
     outln!(
         "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignment{} tried, {:.2} s)",
         estimate.map_probability(),
@@ -245,7 +264,9 @@ pub fn run(request: &Request) -> u8 {
         errln!("warning: the MAP state is not physically valid: {violation}");
     }
     if let Some(dir) = &request.out {
-        if let Err(message) = write_report(dir, &belief, &scene, &database, &estimate, seconds) {
+        let written = write_report(dir, &belief, &scene, &database, &estimate, seconds)
+            .and_then(|()| sensed.write_table(dir));
+        if let Err(message) = written {
             errln!("error: {message}");
             return exit::OUTPUT_ERROR;
         }

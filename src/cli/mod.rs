@@ -8,8 +8,10 @@ pub mod memory;
 mod output;
 mod plan;
 mod render;
+mod replay;
 mod run;
 mod scene;
+mod sensor;
 mod validate;
 mod values;
 

@@ -50,6 +50,12 @@ pub struct Request {
     source: SceneSource,
     #[command(flatten)]
     world: WorldOptions,
+    /// Replay a ROS 2 bag instead of simulating: each look takes its next depth frame, actions
+    /// are logged, not executed (the problem names the objects and the goal).
+    #[command(flatten)]
+    bag: super::sensor::BagOptions,
+    #[command(flatten)]
+    sensor: super::sensor::SensorOptions,
     /// Write the report here: timeline.json, summary.json, per-step observation and estimate
     /// PNGs, timeline.png.
     #[arg(long, value_name = "DIR")]
@@ -76,6 +82,25 @@ pub fn run(request: &Request) -> u8 {
         Ok(loaded) => loaded,
         Err(code) => return code,
     };
+    if let Some(bag) = &request.bag.bag {
+        let agent = AgentConfig {
+            max_actions: request.world.max_actions,
+            ..AgentConfig::seeded(request.world.seed)
+        };
+        return super::replay::replay(
+            &scene,
+            &domain,
+            &database,
+            bag,
+            &request.bag,
+            &request.sensor,
+            &agent,
+        );
+    }
+    if !request.sensor.is_empty() {
+        errln!("error: --depth-scale, --camera-pose and --table apply to --bag replays; the simulated world has the problem's table and the --camera file's pose");
+        return exit::USAGE;
+    }
     execute(
         &scene,
         &domain,

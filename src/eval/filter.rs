@@ -11,6 +11,7 @@ use crate::filter::{FactoredBelief, KnownObject, Parent};
 use crate::geometry::GeometryDb;
 use crate::render::Renderer;
 use crate::scene::SceneGraph;
+use crate::sensor::table::{Table, FITTED_TABLE};
 use crate::sensor::{Camera, DepthImage, KinectNoise};
 use serde::Serialize;
 use std::time::Instant;
@@ -114,6 +115,49 @@ pub fn trial(
     seed: u64,
 ) -> Result<Trial, ModelError> {
     let (model, observation) = estimation_setup(truth, database, camera, sensor, config, seed)?;
+    estimate_and_score(truth, database, model, observation, config, seed)
+}
+
+/// As [`trial`], but the table is not given: it is fitted to the observation ([`Table::fit`],
+/// with `camera`'s pose), the camera's pose corrected to the fitted plane and the table top
+/// the plane's inlier region, as `apf estimate --table auto --camera-pose` does.
+pub fn trial_on_fitted_table(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    camera: &Camera,
+    sensor: &KinectNoise,
+    config: &FilterConfig,
+    seed: u64,
+) -> Result<Trial, String> {
+    let observation =
+        simulated_observation(truth, database, camera, sensor, seed, config.downsample)
+            .map_err(|e| e.to_string())?;
+    let working = camera.downsampled(config.downsample);
+    let fit = Table::fit(&observation, &working, true).map_err(|e| e.to_string())?;
+    let mut fitted = database.clone();
+    fitted.insert(fit.table.geometry(FITTED_TABLE));
+    let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();
+    let model = Model::working(
+        known_objects(truth),
+        robots,
+        &fitted,
+        FITTED_TABLE,
+        &fit.table.camera(camera),
+        config,
+    )
+    .map_err(|e| e.to_string())?;
+    estimate_and_score(truth, database, model, observation, config, seed).map_err(|e| e.to_string())
+}
+
+/// Runs the filter of `model` on `observation` and scores its estimate against `truth`.
+fn estimate_and_score(
+    truth: &SceneGraph,
+    database: &GeometryDb,
+    model: Model,
+    observation: DepthImage,
+    config: &FilterConfig,
+    seed: u64,
+) -> Result<Trial, ModelError> {
     let (objects, robots) = (model.objects.clone(), model.robots.clone());
     let start = Instant::now();
     let config = FilterConfig {

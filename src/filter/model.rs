@@ -206,7 +206,11 @@ impl Model {
             geometries,
             meshes,
             table_geometry: table.to_string(),
-            table: Rect2::new(Point2::origin(), table_geometry.size.xy() / 2.0),
+            // A fitted table's top need not be centred at the origin.
+            table: table_geometry.top.map_or_else(
+                || Rect2::new(Point2::origin(), table_geometry.size.xy() / 2.0),
+                |top| top.area,
+            ),
             renderer,
             validity,
             region: None,

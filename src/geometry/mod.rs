@@ -74,6 +74,24 @@ impl Geometry {
         }
     }
 
+    /// A table top: a slab `thickness` thick covering `area` (table frame, x and y), resting on
+    /// its base like every geometry, so a renderer's table at `z = −thickness` has its top at
+    /// `z = 0`. Unlike [`Geometry::cuboid`], `area` need not be centred at the origin.
+    pub fn table_top(name: &str, area: Rect2, thickness: f64) -> Geometry {
+        let size = Vector3::new(2.0 * area.half.x, 2.0 * area.half.y, thickness);
+        let centre = Point3::new(area.centre.x, area.centre.y, thickness / 2.0);
+        Geometry {
+            mesh: TriangleMesh::cuboid(centre, size),
+            parts: vec![ConvexPart::cuboid(centre, size)],
+            top: Some(SupportSurface {
+                area,
+                z: thickness,
+            }),
+            footprint: area,
+            ..Geometry::cuboid(name, size)
+        }
+    }
+
     /// An open-top box of outer `size` with walls `wall` thick and a floor `floor` thick.
     pub fn container(name: &str, size: Vector3<f64>, wall: f64, floor: f64) -> Geometry {
         let (hx, hy) = (size.x / 2.0, size.y / 2.0);

@@ -35,9 +35,9 @@ pub enum DepthError {
         /// The decoder's message.
         message: String,
     },
-    /// A PNG, but not 16-bit single-channel.
+    /// Not a depth format: a PNG but not 16-bit single-channel, or another file.
     #[error(
-        "depth image {path} is {found}; expected a 16-bit grayscale PNG in millimetres (ROS 16UC1)"
+        "depth image {path} is {found}; expected a 16-bit grayscale PNG (ROS 16UC1), a 32-bit float TIFF or a NumPy .npy"
     )]
     Format {
         /// The file.
@@ -94,6 +94,14 @@ pub enum DepthError {
         v: u32,
         /// The value.
         value: f32,
+    },
+    /// No unit makes the values depths, or the given one does not.
+    #[error("depth image {path}: {message}")]
+    Unit {
+        /// The file.
+        path: String,
+        /// What the values say.
+        message: String,
     },
     /// The file could not be written.
     #[error("cannot write {path}: {message}")]
@@ -322,7 +330,7 @@ impl DepthImage {
     }
 }
 
-fn describe(colour: image::ColorType) -> String {
+pub(super) fn describe(colour: image::ColorType) -> String {
     use image::ColorType::*;
     match colour {
         L8 => "8-bit grayscale".into(),
