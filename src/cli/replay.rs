@@ -3,8 +3,9 @@
 //! executed. There is no ground truth, so the verdict is the estimate's: 0 when the goal holds
 //! in it at the end.
 
+use super::error::{code, CliError, CliResult};
 use super::exit;
-use super::output::{errln, outln};
+use super::output::outln;
 use super::sensor::{open_bag, sense, BagOptions, DepthSource, SensorOptions};
 use apf::agent::{AgentConfig, ReplayWorld, Task};
 use apf::filter::known_objects;
@@ -22,31 +23,18 @@ pub fn replay(
     bag: &BagOptions,
     sensor: &SensorOptions,
     agent: &AgentConfig,
-) -> u8 {
-    let opened = match open_bag(bag, path) {
-        Ok(opened) => opened,
-        Err(code) => return code,
-    };
+) -> CliResult {
+    let opened = open_bag(bag, path)?;
     let mut database = database.clone();
     let mut frames = Vec::with_capacity(opened.len());
     let mut settled = None;
     for index in 0..opened.len() {
-        let frame = match opened.frame(index) {
-            Ok(frame) => frame,
-            Err(error) => {
-                errln!("error: {error}");
-                return exit::INPUT_ERROR;
-            }
-        };
+        let frame = opened.frame(index).map_err(CliError::input)?;
         match &settled {
             // The first frame settles the unit, the camera and the table for all.
             None => {
                 let source = DepthSource::Bag { path, frame };
-                let sensed =
-                    match sense(source, sensor, agent.filter.downsample, &mut database) {
-                        Ok(sensed) => sensed,
-                        Err(code) => return code,
-                    };
+                let sensed = sense(source, sensor, agent.filter.downsample, &mut database)?;
                 for line in &sensed.lines {
                     outln!("{line}");
                 }
@@ -55,27 +43,17 @@ pub fn replay(
             }
             Some(first) => {
                 let shown = format!("{} frame {index}", path.display());
-                match frame
+                let converted = frame
                     .depth
                     .to_metres(Some(first.scale), DepthRange::default(), &shown)
-                {
-                    Ok(converted) => frames.push(converted.image),
-                    Err(error) => {
-                        errln!("error: {error}");
-                        return exit::INPUT_ERROR;
-                    }
-                }
+                    .map_err(CliError::input)?;
+                frames.push(converted.image);
             }
         }
     }
-    let Some(first) = settled else {
-        errln!("error: {}: no depth frames", path.display());
-        return exit::INPUT_ERROR;
-    };
-    let Some(mut world) = ReplayWorld::new(first.camera, frames) else {
-        errln!("error: {}: no depth frames", path.display());
-        return exit::INPUT_ERROR;
-    };
+    let no_frames = || CliError::Input(format!("{}: no depth frames", path.display()));
+    let first = settled.ok_or_else(no_frames)?;
+    let mut world = ReplayWorld::new(first.camera, frames).ok_or_else(no_frames)?;
     let task = Task {
         domain: domain.clone(),
         goal: scene.goal.clone(),
@@ -106,13 +84,7 @@ pub fn replay(
             record.action.as_deref().unwrap_or("(goal holds)")
         );
     });
-    let outcome = match outcome {
-        Ok(outcome) => outcome,
-        Err(error) => {
-            errln!("error: {error}");
-            return exit::INPUT_ERROR;
-        }
-    };
+    let outcome = outcome.map_err(CliError::input)?;
     outln!("{}", outcome.message);
     outln!(
         "goal in the estimate: {}; {} actions logged ({} frames unused); no ground truth in a replay",
@@ -120,9 +92,9 @@ pub fn replay(
         world.actions().len(),
         opened.len().saturating_sub(outcome.steps.len())
     );
-    if outcome.goal_reached {
+    code(if outcome.goal_reached {
         exit::SUCCESS
     } else {
         exit::INVALID
-    }
+    })
 }

@@ -2,7 +2,7 @@
 //! in its unit, the camera's intrinsics and pose, and the table (bundled, fitted to the image,
 //! or from a file), with one summary line each and a warning for every assumption made.
 
-use super::exit;
+use super::error::CliError;
 use super::output::errln;
 use apf::geometry::GeometryDb;
 use apf::sensor::bag::{Bag, BagFrame};
@@ -95,22 +95,21 @@ pub enum DepthSource<'a> {
     },
 }
 
-fn fail(message: impl std::fmt::Display) -> u8 {
-    errln!("error: {message}");
-    exit::INPUT_ERROR
+fn fail(message: impl std::fmt::Display) -> CliError {
+    CliError::input(message)
 }
 
 fn warn(message: impl std::fmt::Display) {
     errln!("warning: {message}");
 }
 
-/// Opens a bag's topics; a bad bag ends the command with exit 31.
-pub fn open_bag(options: &BagOptions, path: &Path) -> Result<Bag, u8> {
+/// Opens a bag's topics; a bad bag is an input error (exit 31).
+pub fn open_bag(options: &BagOptions, path: &Path) -> Result<Bag, CliError> {
     Bag::open(path, &options.depth_topic, &options.info_topic).map_err(fail)
 }
 
 /// The frame of `bag` that `choice` names.
-pub fn choose_frame(bag: &Bag, choice: &FrameChoice) -> Result<BagFrame, u8> {
+pub fn choose_frame(bag: &Bag, choice: &FrameChoice) -> Result<BagFrame, CliError> {
     let index = match choice.time {
         Some(seconds) => bag.frame_at(seconds).map_err(fail)?,
         None => choice.frame.unwrap_or(0),
@@ -119,14 +118,14 @@ pub fn choose_frame(bag: &Bag, choice: &FrameChoice) -> Result<BagFrame, u8> {
 }
 
 /// Reads the depth, settles the camera's pose and the table; adds a fitted table to
-/// `database`. `downsample` is the working resolution the table is fitted at. Any fault is
-/// printed and ends the command with exit 31.
+/// `database`. `downsample` is the working resolution the table is fitted at. Any fault is an
+/// input error (exit 31).
 pub fn sense(
     source: DepthSource,
     options: &SensorOptions,
     downsample: u32,
     database: &mut GeometryDb,
-) -> Result<Sensed, u8> {
+) -> Result<Sensed, CliError> {
     let scale = match &options.depth_scale {
         Some(text) => Some(DepthScale::parse(text).map_err(fail)?),
         None => None,
@@ -257,13 +256,13 @@ pub fn sense(
 
 impl Sensed {
     /// Writes `table.toml` (the fitted table, for `--table FILE`) into `dir`, when fitted.
-    pub fn write_table(&self, dir: &Path) -> Result<(), String> {
+    pub fn write_table(&self, dir: &Path) -> Result<(), CliError> {
         let Some(table) = &self.fitted else {
             return Ok(());
         };
         let path = dir.join("table.toml");
         apf::atomic_write::write_atomic(&path, table.to_toml().as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+            .map_err(|e| CliError::Output(format!("cannot write {}: {e}", path.display())))
     }
 }
 
@@ -330,7 +329,7 @@ pub fn read_request(
     options: &SensorOptions,
     downsample: u32,
     database: &mut GeometryDb,
-) -> Result<Sensed, u8> {
+) -> Result<Sensed, CliError> {
     let source = match (depth, &bag.bag) {
         (Some(path), _) => DepthSource::File { path, camera },
         (None, Some(path)) => {
