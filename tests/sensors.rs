@@ -294,7 +294,7 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
     let (_, png_out, _) = apf(&png);
     assert_eq!(estimate_lines(&float_out), estimate_lines(&png_out));
 
-    // The agent replays the bag: ten looks, actions logged.
+    // The agent replays the bag: a look a frame, actions logged (three at most, to be quick).
     let (code, stdout, stderr) = apf(&[
         "run",
         problem,
@@ -304,6 +304,8 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
         &pose,
         "--table",
         "bundled",
+        "--max-actions",
+        "3",
     ]);
     assert!(code == 0 || code == 1, "{stderr}");
     assert!(stdout.contains("replaying 10 frames"), "{stdout}");

@@ -85,14 +85,16 @@ enum Command {
     /// bad input (scene, camera, observed image: wrong size, not 16-bit grayscale, truncated,
     /// no valid pixel).
     Render(render::Request),
-    /// Estimate the scene from a depth image: a belief over scene graphs (the axiomatic
-    /// particle filter); prints the MAP graph, its probability, the runner-up hypotheses and
-    /// poses; with --out, writes estimate.pddl (ready for `apf plan`), estimate.json, PNGs, a
-    /// convergence plot and the MAP graph as DOT.
+    /// Estimate the scene from a depth image (a PNG, float TIFF or .npy file, or a frame of a
+    /// ROS 2 bag): a belief over scene graphs (the axiomatic particle filter); prints the depth
+    /// unit, the camera pose and the table used, the MAP graph, its probability, the runner-up
+    /// hypotheses and poses; with --out, writes estimate.pddl (ready for `apf plan`),
+    /// estimate.json, PNGs, a convergence plot, the MAP graph as DOT and a fitted table.toml.
     ///
     /// Exit 0 estimated (converged or not: the summary and JSON say which), 2 usage error, 31
     /// bad input (no objects, unknown geometry, an unreadable or wrong-sized image, no valid
-    /// pixel, a bad camera).
+    /// pixel, a bad camera; bad sensor input: no plausible depth unit, a pose quaternion not of
+    /// unit length, a bag without the topic or with another encoding).
     Estimate(estimate::Request),
     /// Run the closed loop in the simulated world: observe, estimate, plan, act, replan,
     /// until the goal holds; then check the ground truth.

@@ -349,6 +349,25 @@ mod tests {
     }
 
     #[test]
+    fn float_tiff_in_metres_is_detected_as_metres() {
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        let metres: Vec<f32> = (0..12).map(|i| 0.8 + 0.05 * i as f32).collect();
+        let mut written = metres.clone();
+        written[5] = f32::NAN;
+        tiff::encoder::TiffEncoder::new(&mut bytes)
+            .and_then(|mut e| e.write_image::<tiff::encoder::colortype::Gray32Float>(4, 3, &written))
+            .expect("encoded");
+        let raw = read_tiff(bytes.get_ref()).expect("a float TIFF");
+        assert_eq!((raw.width, raw.height), (4, 3));
+        let converted = raw
+            .to_metres(None, DepthRange::default(), "d.tiff")
+            .expect("metres");
+        assert_eq!(converted.scale, DepthScale::METRES);
+        assert_eq!(converted.image.get(1, 1), None);
+        assert_eq!(converted.image.get(0, 2), Some(metres[8]));
+    }
+
+    #[test]
     fn a_given_unit_out_of_range_is_refused() {
         let raw = RawDepth {
             width: 2,
