@@ -8,6 +8,7 @@
 //! | [`hadd`] | sum of the goals' relaxed costs | no |
 //! | [`ff`] | cost of a relaxed plan from `hadd`'s best supporters, with preferred operators (Hoffmann & Nebel) | no |
 //! | [`lmcut`] | landmark cut (Helmert & Domshlak 2009) | yes |
+//! | [`lmcount`] | landmarks ([`landmarks`], RHW) not yet reached or needed again, with preferred operators (LAMA) | no |
 //!
 //! The relaxation ignores deletes and negative conditions. Conditional effects enter the
 //! relaxation as one unary operator per effect with the effect's condition added to the
@@ -22,18 +23,44 @@ pub mod ff;
 pub mod goal_count;
 pub mod hadd;
 pub mod hmax;
+pub mod landmarks;
+mod lists;
+pub mod lmcount;
 pub mod lmcut;
 mod queue;
 mod relaxed;
 
-use crate::task::{OperatorId, Task};
-use std::fmt;
-use std::str::FromStr;
+use crate::kinds::named_kinds;
+use crate::task::{OperatorId, StateId, Task};
 
 /// An estimate of the cost to the goal.
 pub trait Heuristic {
     /// The estimate for `state`, `None` when the goal is unreachable from it.
     fn evaluate(&mut self, state: &[u64]) -> Option<u64>;
+
+    /// The estimate for registered state `id`. Path-dependent heuristics (landmark count) use
+    /// what [`Heuristic::notify_initial`] and [`Heuristic::notify_transition`] told them about
+    /// `id`; the rest ignore it.
+    fn evaluate_state(&mut self, id: StateId, state: &[u64]) -> Option<u64> {
+        let _ = id;
+        self.evaluate(state)
+    }
+
+    /// The search registered the initial state as `id`.
+    fn notify_initial(&mut self, id: StateId, state: &[u64]) {
+        let _ = (id, state);
+    }
+
+    /// The search generated `child` (`child_state`) from `parent` by `op`.
+    fn notify_transition(
+        &mut self,
+        parent: StateId,
+        op: OperatorId,
+        child: StateId,
+        child_state: &[u64],
+    ) {
+        let _ = (parent, op, child, child_state);
+    }
 
     /// Operators the last evaluation recommends (applicable in that state); empty for most.
     fn preferred_operators(&self) -> &[OperatorId] {
@@ -44,46 +71,27 @@ pub trait Heuristic {
     fn is_admissible(&self) -> bool;
 }
 
-/// Which heuristic to use, by the names the CLI takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum HeuristicKind {
-    /// [`blind`]
-    Blind,
-    /// [`goal_count`]
-    GoalCount,
-    /// [`hmax`]
-    HMax,
-    /// [`hadd`]
-    HAdd,
-    /// [`ff`]
-    Ff,
-    /// [`lmcut`]
-    LmCut,
+named_kinds! {
+    /// Which heuristic to use, by the names the CLI takes.
+    pub enum HeuristicKind ("heuristic") {
+        /// [`blind`]
+        Blind => "blind", "0 at the goal, else the cheapest operator's cost (admissible)";
+        /// [`goal_count`]
+        GoalCount => "goal-count", "goals not yet true";
+        /// [`hmax`]
+        HMax => "hmax", "relaxed cost of the costliest goal (admissible)";
+        /// [`hadd`]
+        HAdd => "hadd", "sum of the goals' relaxed costs";
+        /// [`ff`]
+        Ff => "ff", "cost of a relaxed plan, with preferred operators";
+        /// [`lmcut`]
+        LmCut => "lmcut", "landmark cut (admissible)";
+        /// [`lmcount`]
+        LmCount => "lmcount", "landmarks (RHW) still to reach, with preferred operators";
+    }
 }
 
 impl HeuristicKind {
-    /// Every heuristic, in the table's order.
-    pub const ALL: [HeuristicKind; 6] = [
-        HeuristicKind::Blind,
-        HeuristicKind::GoalCount,
-        HeuristicKind::HMax,
-        HeuristicKind::HAdd,
-        HeuristicKind::Ff,
-        HeuristicKind::LmCut,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            HeuristicKind::Blind => "blind",
-            HeuristicKind::GoalCount => "goal-count",
-            HeuristicKind::HMax => "hmax",
-            HeuristicKind::HAdd => "hadd",
-            HeuristicKind::Ff => "ff",
-            HeuristicKind::LmCut => "lmcut",
-        }
-    }
-
     /// The heuristic for `task`.
     pub fn build<'t>(self, task: &'t Task) -> Result<Box<dyn Heuristic + 't>, HeuristicError> {
         Ok(match self {
@@ -93,30 +101,8 @@ impl HeuristicKind {
             HeuristicKind::HAdd => Box::new(hadd::HAdd::new(task)),
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
             HeuristicKind::LmCut => Box::new(lmcut::LmCut::new(task)?),
+            HeuristicKind::LmCount => Box::new(lmcount::LmCount::new(task, true)),
         })
-    }
-}
-
-impl fmt::Display for HeuristicKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for HeuristicKind {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
-        HeuristicKind::ALL
-            .into_iter()
-            .find(|kind| kind.name() == text)
-            .ok_or_else(|| {
-                let names: Vec<&str> = HeuristicKind::ALL.iter().map(|k| k.name()).collect();
-                format!(
-                    "unknown heuristic `{text}`; expected one of {}",
-                    names.join(", ")
-                )
-            })
     }
 }
 
