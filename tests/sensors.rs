@@ -52,7 +52,10 @@ fn the_real_kinect_frame_is_read_in_tenths_of_a_millimetre_and_its_table_is_z_0(
     // With the pose PERCH states, the fitted plane is the world's z = 0.
     let posed = Table::fit(&image, &working, true).expect("a table");
     let tilt = posed.table.tilt_degrees().expect("posed");
-    assert!(tilt < 3.0, "the table is tilted {tilt:.2}° in the stated frame");
+    assert!(
+        tilt < 3.0,
+        "the table is tilted {tilt:.2}° in the stated frame"
+    );
     assert!(
         posed.table.plane.offset.abs() < 0.01,
         "the table is at z = {:.4} m in the stated frame",
@@ -67,12 +70,7 @@ fn the_real_kinect_frame_is_read_in_tenths_of_a_millimetre_and_its_table_is_z_0(
     // Without it, the same plane: the normal the pose implies and the camera's height above it.
     let free = Table::fit(&image, &working, false).expect("a table without the pose");
     let up_in_optical = camera.pose.rotation.inverse() * Vector3::z();
-    let angle = free
-        .table
-        .plane
-        .normal
-        .angle(&up_in_optical)
-        .to_degrees();
+    let angle = free.table.plane.normal.angle(&up_in_optical).to_degrees();
     assert!(angle < 3.0, "the pose-free plane is {angle:.2}° off");
     let height = free.table.camera(&camera).centre().z;
     assert!(
@@ -122,7 +120,7 @@ fn the_real_frame_is_estimated_with_its_assumptions_stated_and_refused_in_millim
     let mut millimetres = args.to_vec();
     millimetres.truncate(3);
     millimetres.extend(["--depth-scale", "mm", "--objects", "glass:glass-7"]);
-    millimetres.extend(["--geometry", &args[8]]);
+    millimetres.extend(["--geometry", args[8]]);
     let (code, _, stderr) = apf(&millimetres);
     assert_eq!(code, 31, "{stderr}");
     assert!(stderr.contains("outside the sensor's range"), "{stderr}");
@@ -204,10 +202,7 @@ fn write_bag(name: &str, frames: &[PathBuf], extra: &[&str]) -> Option<PathBuf> 
 fn bundled_pose() -> String {
     let pose = Camera::kinect_pr2().pose;
     let (t, q) = (pose.translation.vector, pose.rotation.into_inner());
-    format!(
-        "{},{},{},{},{},{},{}",
-        t.x, t.y, t.z, q.i, q.j, q.k, q.w
-    )
+    format!("{},{},{},{},{},{},{}", t.x, t.y, t.z, q.i, q.j, q.k, q.w)
 }
 
 /// The estimate's lines after the sensor's: the MAP graph, the fit, the tree and the poses,
@@ -215,7 +210,9 @@ fn bundled_pose() -> String {
 fn estimate_lines(stdout: &str) -> Vec<String> {
     stdout
         .lines()
-        .filter(|l| !l.starts_with("depth:") && !l.starts_with("camera:") && !l.starts_with("table:"))
+        .filter(|l| {
+            !l.starts_with("depth:") && !l.starts_with("camera:") && !l.starts_with("table:")
+        })
         .map(|l| match l.rfind(", ") {
             Some(cut) if l.starts_with("MAP graph") => l[..cut].to_string(),
             _ => l.to_string(),
@@ -271,8 +268,15 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
         from_bag.extend(common);
         let (code, bag_out, stderr) = apf(&from_bag);
         assert_eq!(code, 0, "{stderr}");
-        assert!(bag_out.contains("depth: mm (0.001 m per unit) (given)"), "{bag_out}");
-        assert_eq!(estimate_lines(&bag_out), estimate_lines(&png_out), "frame {index}");
+        assert!(
+            bag_out.contains("depth: mm (0.001 m per unit) (given)"),
+            "{bag_out}"
+        );
+        assert_eq!(
+            estimate_lines(&bag_out),
+            estimate_lines(&png_out),
+            "frame {index}"
+        );
     }
     // The same frames as 32FC1 metres: frame 3, found by its time.
     let Some(floats) = write_bag("floats.mcap", &frames, &["--encoding", "32FC1"]) else {

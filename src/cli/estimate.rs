@@ -21,7 +21,12 @@ use std::time::Instant;
 pub struct Request {
     /// The observed depth image: 16-bit PNG, 32-bit float TIFF or NumPy .npy (units:
     /// --depth-scale, else detected); 0, NaN and ±∞ are no reading.
-    #[arg(long, value_name = "FILE", required_unless_present = "bag", conflicts_with = "bag")]
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "bag",
+        conflicts_with = "bag"
+    )]
     depth: Option<PathBuf>,
     #[command(flatten)]
     bag: super::sensor::BagOptions,

@@ -75,15 +75,25 @@ pub fn replay(
         opened.len(),
         path.display()
     );
-    let outcome = apf::agent::run(&mut world, &task, &database, &config, &mut |record, _, _| {
-        outln!(
-            "frame {}: estimate p = {:.3}{} → {}",
-            record.step,
-            record.probability,
-            if record.converged { "" } else { ", not converged" },
-            record.action.as_deref().unwrap_or("(goal holds)")
-        );
-    });
+    let outcome = apf::agent::run(
+        &mut world,
+        &task,
+        &database,
+        &config,
+        &mut |record, _, _| {
+            outln!(
+                "frame {}: estimate p = {:.3}{} → {}",
+                record.step,
+                record.probability,
+                if record.converged {
+                    ""
+                } else {
+                    ", not converged"
+                },
+                record.action.as_deref().unwrap_or("(goal holds)")
+            );
+        },
+    );
     let outcome = outcome.map_err(CliError::input)?;
     outln!("{}", outcome.message);
     outln!(

@@ -46,7 +46,11 @@ pub struct BagOptions {
     #[arg(long, value_name = "TOPIC", default_value = "/camera/depth/image_raw")]
     depth_topic: String,
     /// The bag's sensor_msgs/msg/CameraInfo topic.
-    #[arg(long, value_name = "TOPIC", default_value = "/camera/depth/camera_info")]
+    #[arg(
+        long,
+        value_name = "TOPIC",
+        default_value = "/camera/depth/camera_info"
+    )]
     info_topic: String,
 }
 
@@ -144,8 +148,9 @@ pub fn sense(
         DepthSource::File { path, camera } => {
             let loaded = super::input::load_camera(camera)?;
             let from_toml = camera.is_some_and(|c| {
-                !c.extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"))
+                !c.extension().is_some_and(|e| {
+                    e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml")
+                })
             });
             let raw = RawDepth::read(path).map_err(fail)?;
             (

@@ -83,10 +83,7 @@ impl Geometry {
         Geometry {
             mesh: TriangleMesh::cuboid(centre, size),
             parts: vec![ConvexPart::cuboid(centre, size)],
-            top: Some(SupportSurface {
-                area,
-                z: thickness,
-            }),
+            top: Some(SupportSurface { area, z: thickness }),
             footprint: area,
             ..Geometry::cuboid(name, size)
         }

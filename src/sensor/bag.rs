@@ -168,7 +168,8 @@ impl Bag {
         }
         for (topic, list) in [(depth_topic, &depth), (info_topic, &info_raw)] {
             if list.is_empty() {
-                let listed: Vec<String> = topics.iter().map(|(t, s)| format!("{t} ({s})")).collect();
+                let listed: Vec<String> =
+                    topics.iter().map(|(t, s)| format!("{t} ({s})")).collect();
                 return Err(BagError::Topic {
                     path: shown,
                     message: format!(
@@ -299,7 +300,9 @@ fn raw_depth(image: &Image) -> Result<RawDepth, String> {
     };
     let (width, height) = (image.width, image.height);
     if width == 0 || height == 0 || width > super::MAX_SIDE || height > super::MAX_SIDE {
-        return Err(format!("the image size {width} x {height} makes no depth image"));
+        return Err(format!(
+            "the image size {width} x {height} makes no depth image"
+        ));
     }
     let row = width as usize * bytes_per_pixel;
     if (image.step as usize) < row || image.data.len() < image.step as usize * height as usize {

@@ -198,7 +198,10 @@ mod tests {
                 .replace('\n', "\n  ")
         );
         let pose = CameraPose::from_yaml(&message, "b.yaml").expect("TFMessage");
-        assert!(pose.frame_warning().expect("camera_link").contains("x forward"));
+        assert!(pose
+            .frame_warning()
+            .expect("camera_link")
+            .contains("x forward"));
         let error = CameraPose::from_yaml("transform: {translation: {x: 1}}", "c.yaml")
             .expect_err("incomplete");
         assert!(error.to_string().contains("TransformStamped"), "{error}");

@@ -148,13 +148,12 @@ impl RawDepth {
                 (scale, UnitSource::Given)
             }
             None => {
-                let found =
-                    detect(&values, &self.candidates(), range).map_err(|message| {
-                        DepthError::Unit {
-                            path: shown.to_string(),
-                            message,
-                        }
-                    })?;
+                let found = detect(&values, &self.candidates(), range).map_err(|message| {
+                    DepthError::Unit {
+                        path: shown.to_string(),
+                        message,
+                    }
+                })?;
                 (found.scale, UnitSource::Detected(found))
             }
         };
@@ -191,15 +190,13 @@ fn median(values: &[f64]) -> f64 {
 }
 
 fn read_png(bytes: &[u8], shown: &str) -> Result<RawDepth, DepthError> {
-    let decoded = image::ImageReader::with_format(
-        std::io::Cursor::new(bytes),
-        image::ImageFormat::Png,
-    )
-    .decode()
-    .map_err(|error| DepthError::Decode {
-        path: shown.to_string(),
-        message: error.to_string(),
-    })?;
+    let decoded =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png)
+            .decode()
+            .map_err(|error| DepthError::Decode {
+                path: shown.to_string(),
+                message: error.to_string(),
+            })?;
     let image::DynamicImage::ImageLuma16(buffer) = decoded else {
         return Err(DepthError::Format {
             path: shown.to_string(),
@@ -355,7 +352,9 @@ mod tests {
         let mut written = metres.clone();
         written[5] = f32::NAN;
         tiff::encoder::TiffEncoder::new(&mut bytes)
-            .and_then(|mut e| e.write_image::<tiff::encoder::colortype::Gray32Float>(4, 3, &written))
+            .and_then(|mut e| {
+                e.write_image::<tiff::encoder::colortype::Gray32Float>(4, 3, &written)
+            })
             .expect("encoded");
         let raw = read_tiff(bytes.get_ref()).expect("a float TIFF");
         assert_eq!((raw.width, raw.height), (4, 3));
@@ -375,11 +374,22 @@ mod tests {
             values: RawValues::U16(vec![13_000, 14_000, 0, 15_000]),
         };
         let error = raw
-            .to_metres(Some(DepthScale::MILLIMETRES), DepthRange::default(), "x.png")
+            .to_metres(
+                Some(DepthScale::MILLIMETRES),
+                DepthRange::default(),
+                "x.png",
+            )
             .expect_err("13 m");
-        assert!(error.to_string().contains("outside the sensor's range"), "{error}");
+        assert!(
+            error.to_string().contains("outside the sensor's range"),
+            "{error}"
+        );
         let ok = raw
-            .to_metres(DepthScale::parse("0.1mm").ok(), DepthRange::default(), "x.png")
+            .to_metres(
+                DepthScale::parse("0.1mm").ok(),
+                DepthRange::default(),
+                "x.png",
+            )
             .expect("1.3 m");
         assert_eq!(ok.readings, 3);
         assert!((ok.image.data()[0] - 1.3).abs() < 1e-6);

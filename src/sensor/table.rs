@@ -276,7 +276,11 @@ mod tests {
         assert!(posed.table.tilt_degrees().expect("posed") < 0.1);
         assert!(posed.table.plane.offset.abs() < 1e-3);
         let [x0, _, x1, y1] = posed.table.extent;
-        assert!(x0 > -0.62 && x1 < 0.62 && y1 > 0.35 && y1 < 0.41, "{:?}", posed.table.extent);
+        assert!(
+            x0 > -0.62 && x1 < 0.62 && y1 > 0.35 && y1 < 0.41,
+            "{:?}",
+            posed.table.extent
+        );
         let corrected = posed.table.camera(&camera);
         assert!((corrected.centre() - camera.centre()).norm() < 2e-3);
         // Without the pose, the plane still comes out at the camera's height above it.

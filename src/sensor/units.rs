@@ -287,18 +287,14 @@ mod tests {
     #[test]
     fn range_alone_settles_millimetres_against_tenths() {
         let values = kinect_values(0.8, 1.6, 1e-3);
-        let all = [1e-3, 1e-4, 2e-4].map(|m| DepthScale {
-            metres_per_unit: m,
-        });
+        let all = [1e-3, 1e-4, 2e-4].map(|m| DepthScale { metres_per_unit: m });
         let found = detect(&values, &all, DepthRange::default()).expect("plausible");
         assert_eq!(found.scale, DepthScale::MILLIMETRES);
     }
 
     #[test]
     fn disparity_steps_tell_tenths_of_a_millimetre_from_tum() {
-        let all = [1e-3, 1e-4, 2e-4].map(|m| DepthScale {
-            metres_per_unit: m,
-        });
+        let all = [1e-3, 1e-4, 2e-4].map(|m| DepthScale { metres_per_unit: m });
         for truth in [1e-4, 2e-4] {
             let values = kinect_values(1.2, 2.5, truth);
             let found = detect(&values, &all, DepthRange::default()).expect("plausible");
