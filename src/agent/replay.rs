@@ -47,6 +47,11 @@ impl ReplayWorld {
         self.next >= self.frames.len()
     }
 
+    /// How many frames no look has taken yet.
+    pub fn frames_left(&self) -> usize {
+        self.frames.len().saturating_sub(self.next)
+    }
+
     /// How many looks asked for a frame past the last (each got the last frame again).
     pub fn looks_past_end(&self) -> usize {
         self.next.saturating_sub(self.frames.len())

@@ -65,7 +65,8 @@ pub fn replay(
             .collect(),
         table: first.table.clone(),
     };
-    // One look a step: no more actions than frames after the first.
+    // At least one look a step: no more actions than frames after the first (a look past the
+    // last frame sees the last again).
     let config = AgentConfig {
         max_actions: agent.max_actions.min(opened.len().saturating_sub(1)),
         ..agent.clone()
@@ -100,7 +101,7 @@ pub fn replay(
         "goal in the estimate: {}; {} actions logged ({} frames unused); no ground truth in a replay",
         if outcome.goal_reached { "holds" } else { "does NOT hold" },
         world.actions().len(),
-        opened.len().saturating_sub(outcome.steps.len())
+        world.frames_left()
     );
     code(if outcome.goal_reached {
         exit::SUCCESS
