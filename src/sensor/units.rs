@@ -111,6 +111,10 @@ pub struct Detection {
 /// Kinect v1 focal length × baseline / disparity step (580 px × 0.075 m × 8), metres: adjacent
 /// depth levels lie z² / this apart.
 const KINECT_QUANTIZATION: f64 = 580.0 * 0.075 * 8.0;
+/// Disparity steps show only when adjacent levels lie this many raw units apart (median).
+const MIN_RESOLVED_GAP: f64 = 3.0;
+/// A disparity estimate decides between plausible units only within this factor of one.
+const QUANTIZATION_TOLERANCE: f64 = 1.5;
 /// A unit is plausible when this share of readings falls in range.
 const PLAUSIBLE_SHARE: f64 = 0.9;
 
@@ -159,7 +163,11 @@ pub fn detect(
             tried.join(", ")
         ));
     }
-    let quantized = quantization_scale(&readings);
+    let quantized = quantization_scale(&readings).filter(|estimate| {
+        plausible
+            .iter()
+            .any(|s| (s.metres_per_unit / estimate).ln().abs() <= QUANTIZATION_TOLERANCE.ln())
+    });
     let chosen = match (plausible.len(), quantized) {
         (1, _) => {
             let scale = plausible[0];
@@ -232,8 +240,10 @@ pub fn in_range_share(readings: &[f64], scale: DepthScale, range: DepthRange) ->
 }
 
 /// The scale the disparity quantization implies, when the values show it: at least 50
-/// distinct levels each read at least twice, and per-level estimates that agree (interquartile
-/// range within half the median).
+/// distinct levels each read at least twice, gaps between them of at least 3 raw units in the
+/// median (else the gaps are the file's own rounding, as in a noise-free rendering stored in
+/// millimetres), and per-level estimates that agree (interquartile range within half the
+/// median).
 fn quantization_scale(readings: &[f64]) -> Option<f64> {
     let mut sorted = readings.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -245,6 +255,14 @@ fn quantization_scale(readings: &[f64]) -> Option<f64> {
         }
     }
     levels.retain(|(_, count)| *count >= 2);
+    let mut gaps: Vec<f64> = levels.windows(2).map(|p| p[1].0 - p[0].0).collect();
+    gaps.sort_by(f64::total_cmp);
+    if gaps
+        .get(gaps.len() / 2)
+        .is_none_or(|gap| *gap < MIN_RESOLVED_GAP)
+    {
+        return None;
+    }
     let mut estimates: Vec<f64> = levels
         .windows(2)
         .map(|pair| KINECT_QUANTIZATION * (pair[1].0 - pair[0].0) / (pair[0].0 * pair[1].0))
@@ -301,6 +319,20 @@ mod tests {
             assert_eq!(found.scale.metres_per_unit, truth, "{}", found.reason);
             assert!(found.reason.contains("disparity"), "{}", found.reason);
         }
+    }
+
+    #[test]
+    fn a_noise_free_rendering_in_millimetres_is_not_taken_for_disparity_steps() {
+        // Every millimetre from 1.0 to 1.8 m, each read a few times: the file's rounding only.
+        let values: Vec<f64> = (1000..1800).flat_map(|mm| [mm as f64; 3]).collect();
+        let all = [1e-3, 1e-4, 2e-4].map(|m| DepthScale { metres_per_unit: m });
+        let found = detect(&values, &all, DepthRange::default()).expect("plausible");
+        assert_eq!(found.scale, DepthScale::MILLIMETRES, "{}", found.reason);
+        assert!(
+            found.reason.contains("no disparity steps"),
+            "{}",
+            found.reason
+        );
     }
 
     #[test]
