@@ -6,6 +6,10 @@
     python3 benches/planners.py [--time-limit 60] [--per-domain N] [--domains a,b] [--planners ...] > results.jsonl
     python3 benches/planners.py --summarize results.jsonl
     python3 benches/planners.py --sizes [--domains a,b]    # FD translator's sizes beside apf's
+    python3 benches/planners.py --suite hard [--time-limit 60] > hard.jsonl
+        # per domain, the instances where FD's astar(lmcut()) needs 1-60 s of CPU: problems are
+        # tried in size order with FD first, a domain ends at FD's first timeout, and every
+        # planner runs on the instances kept
 
 One run at a time. Configurations (FD's and pyperplan's names):
   apf-astar-lmcut   apf plan --search astar --heuristic lmcut (hmax where LM-cut refuses)
@@ -14,8 +18,11 @@ One run at a time. Configurations (FD's and pyperplan's names):
   apf-lazy-ff       apf plan --search lazy-gbfs --heuristic ff
   fd-lazy-ff        fast-downward.py --evaluator "h=ff()" --search "lazy_greedy([h], preferred=[h])"
   pp-gbf-hff        PYTHONHASHSEED=0 pyperplan -s gbf -H hff
-Each record: solved, plan cost, expansions, CPU seconds (user + system of the child, translator
-included for FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
+  apf-lama-first    apf plan --alias lama-first
+  fd-lama-first     fast-downward.py --alias lama-first
+Each record: solved, plan cost, expansions, evaluations and search seconds (as the planner reports
+them, for evaluations per second), CPU seconds (user + system of the child, translator included for
+FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
 CPU time for every planner: FD's driver sets `RLIMIT_CPU`, apf is given `--clock cpu`.
 """
 
@@ -45,18 +52,21 @@ def fd_driver():
 
 def command(config, domain, problem, limit, work):
     if config.startswith("apf-"):
-        search, heuristic = {"apf-astar-lmcut": ("astar", None), "apf-lazy-ff": ("lazy-gbfs", "ff")}[config]
-        args = [APF, "plan", domain, problem, "--search", search, "--time-limit", str(limit),
-                "--clock", "cpu", "--plan-file", os.path.join(work, "plan")]
-        if heuristic:
-            args += ["--heuristic", heuristic]
-        return args, {}
+        search = {"apf-astar-lmcut": ["--search", "astar"],
+                  "apf-lazy-ff": ["--search", "lazy-gbfs", "--heuristic", "ff"],
+                  "apf-lama-first": ["--alias", "lama-first"]}[config]
+        return [APF, "plan", domain, problem, "--time-limit", str(limit), "--clock", "cpu",
+                "--plan-file", os.path.join(work, "plan")] + search, {}
     if config.startswith("fd-"):
         search = {
             "fd-astar-lmcut": ["--search", "astar(lmcut())"],
             "fd-lazy-ff": ["--evaluator", "h=ff()", "--search", "lazy_greedy([h], preferred=[h])"],
+            "fd-lama-first": ["--alias", "lama-first"],
         }[config]
-        return [sys.executable, fd_driver(), "--overall-time-limit", str(limit), "--plan-file",
+        # The driver's options come before the files, the search's after them.
+        alias = search[:2] if search[0] == "--alias" else []
+        search = [] if alias else search
+        return [sys.executable, fd_driver(), *alias, "--overall-time-limit", str(limit), "--plan-file",
                 os.path.join(work, "plan"), domain, problem] + search, {}
     search = {"pp-astar-lmcut": ["-s", "astar", "-H", "lmcut"], "pp-gbf-hff": ["-s", "gbf", "-H", "hff"]}[config]
     return ["pyperplan"] + search + [domain, problem], {"PYTHONHASHSEED": "0"}
@@ -69,6 +79,18 @@ def expansions(config, text):
             found = re.findall(pattern, text)
             return int(found[-1]) if found else None
     return None
+
+
+def evaluations(config, text):
+    """(states evaluated, search seconds) as the planner reports them."""
+    patterns = {"apf": (r"evaluated (\d+),", r"search time ([0-9.]+) s"),
+                "fd-": (r"Evaluated (\d+) state", r"Search time: ([0-9.]+)s")}
+    for prefix, (count, seconds) in patterns.items():
+        if config.startswith(prefix):
+            found, took = re.findall(count, text), re.findall(seconds, text)
+            if found and took:
+                return int(found[-1]), float(took[-1])
+    return None, None
 
 
 def cost(config, text):
@@ -101,6 +123,7 @@ def run(config, domain, problem, limit):
         record = {"solved": solved, "cost": cost(config, text) if solved else None,
                   "expanded": expansions(config, text) if solved else None,
                   "cpu": round(cpu, 3), "wall": round(wall, 3), "exit": code}
+        record["evaluated"], record["search_time"] = evaluations(config, text)
         if config.startswith("apf-") and solved:
             check = subprocess.run([APF, "validate", domain, problem, os.path.join(work, "plan")],
                                    capture_output=True, text=True)
@@ -162,6 +185,7 @@ def summarize(path):
     for r in rows:
         by_task[r["problem"]][r["config"]] = r
     for a, b in [("apf-astar-lmcut", "fd-astar-lmcut"), ("apf-lazy-ff", "fd-lazy-ff"),
+                 ("apf-lama-first", "fd-lama-first"),
                  ("apf-astar-lmcut", "pp-astar-lmcut"), ("apf-lazy-ff", "pp-gbf-hff")]:
         both = [t for t in by_task.values() if a in t and b in t and t[a]["solved"] and t[b]["solved"]]
         if not both:
@@ -169,8 +193,13 @@ def summarize(path):
         time_ratio = statistics.median(max(t[a]["cpu"], 0.001) / max(t[b]["cpu"], 0.001) for t in both)
         exp = [(t[a]["expanded"], t[b]["expanded"]) for t in both if t[a]["expanded"] and t[b]["expanded"]]
         exp_ratio = statistics.median(x / y for x, y in exp) if exp else float("nan")
+        rates = [(t[a]["evaluated"] / t[a]["search_time"], t[b]["evaluated"] / t[b]["search_time"])
+                 for t in both if t[a].get("evaluated") and t[b].get("evaluated")
+                 and t[a].get("search_time", 0) >= 0.1 and t[b].get("search_time", 0) >= 0.1]
+        rate = (f"; median evaluations/s {statistics.median(x for x, _ in rates):.0f} vs "
+                f"{statistics.median(y for _, y in rates):.0f} (searches of 0.1 s or more)") if rates else ""
         print(f"{a} vs {b}: {len(both)} solved by both; median CPU ratio {time_ratio:.3f}; "
-              f"median expansions ratio {exp_ratio:.3f}")
+              f"median expansions ratio {exp_ratio:.3f}{rate}")
 
 
 def main():
@@ -182,6 +211,7 @@ def main():
     parser.add_argument("--planners", default="apf-astar-lmcut,fd-astar-lmcut,apf-lazy-ff,fd-lazy-ff,pp-astar-lmcut,pp-gbf-hff")
     parser.add_argument("--summarize")
     parser.add_argument("--sizes", action="store_true")
+    parser.add_argument("--suite", choices=["all", "hard"], default="all")
     args = parser.parse_args()
     if args.sizes:
         sizes(args.benchmarks, set(filter(None, args.domains.split(","))))
@@ -197,8 +227,19 @@ def main():
         problems = sorted((f for f in os.listdir(path) if f.endswith(".pddl") and "domain" not in f),
                           key=lambda name: (len(name), name))[: args.per_domain]
         for problem in problems:
-            for config in args.planners.split(","):
-                record = run(config, os.path.join(path, "domain.pddl"), os.path.join(path, problem), args.time_limit)
+            domain, task = os.path.join(path, "domain.pddl"), os.path.join(path, problem)
+            configs = args.planners.split(",")
+            if args.suite == "hard":
+                probe = run("fd-astar-lmcut", domain, task, args.time_limit)
+                if not probe["solved"] and probe["exit"] != 0 and probe["cpu"] >= args.time_limit * 0.9:
+                    break  # FD's first timeout: larger problems are harder still
+                if not (probe["solved"] and 1 <= probe["cpu"] <= 60):
+                    continue
+                probe.update(config="fd-astar-lmcut", domain=folder, problem=f"{folder}/{problem}")
+                print(json.dumps(probe), flush=True)
+                configs = [c for c in configs if c != "fd-astar-lmcut"]
+            for config in configs:
+                record = run(config, domain, task, args.time_limit)
                 record.update(config=config, domain=folder, problem=f"{folder}/{problem}")
                 print(json.dumps(record), flush=True)
 

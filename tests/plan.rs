@@ -187,3 +187,42 @@ fn unsupported_and_bad_input_have_their_codes() {
     );
     assert!(output.starts_with("exit 31\n"), "{output}");
 }
+
+#[test]
+fn the_lama_first_alias_plans_and_names_itself_and_an_unknown_alias_lists_the_known() {
+    let plan = std::env::temp_dir().join("apf-plan-lama-first.plan");
+    let plan = plan.display().to_string();
+    let args = [
+        "plan",
+        "domains/blocks.pddl",
+        "problems/blocks/reverse-stack.pddl",
+        "--alias",
+        "lama-first",
+        "--plan-file",
+        &plan,
+    ];
+    let output = common::run_apf(".", &args);
+    assert!(output.starts_with("exit 0\n"), "{output}");
+    assert!(output.contains("search: lama-first"), "{output}");
+    let verdict = common::run_apf(
+        ".",
+        &[
+            "validate",
+            "domains/blocks.pddl",
+            "problems/blocks/reverse-stack.pddl",
+            &plan,
+        ],
+    );
+    assert!(verdict.starts_with("exit 0\n"), "{verdict}");
+    let output = common::run_apf(
+        ".",
+        &[
+            "plan",
+            "domains/blocks.pddl",
+            "problems/blocks/reverse-stack.pddl",
+            "--alias",
+            "lama",
+        ],
+    );
+    assert!(output.contains("expected one of lama-first"), "{output}");
+}

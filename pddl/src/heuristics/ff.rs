@@ -13,6 +13,9 @@ pub struct Ff<'t> {
     marked: Vec<bool>,
     in_plan: Vec<bool>,
     unit: bool,
+    // Scratch space of one evaluation.
+    plan: Vec<OperatorId>,
+    pending: Vec<usize>,
 }
 
 impl<'t> Ff<'t> {
@@ -32,6 +35,8 @@ impl<'t> Ff<'t> {
             in_plan: vec![false; task.operators.len()],
             relaxation,
             preferred: Vec::new(),
+            plan: Vec::new(),
+            pending: Vec::new(),
         }
     }
 }
@@ -41,8 +46,11 @@ impl Heuristic for Ff<'_> {
         self.preferred.clear();
         self.relaxation.explore(state, Combine::Add)?;
         self.marked.iter_mut().for_each(|m| *m = false);
-        let mut plan = Vec::new();
-        let mut pending: Vec<usize> = self.relaxation.goal_facts().to_vec();
+        let mut plan = std::mem::take(&mut self.plan);
+        let mut pending = std::mem::take(&mut self.pending);
+        plan.clear();
+        pending.clear();
+        pending.extend_from_slice(self.relaxation.goal_facts());
         while let Some(fact) = pending.pop() {
             if std::mem::replace(&mut self.marked[fact], true) {
                 continue;
@@ -78,6 +86,8 @@ impl Heuristic for Ff<'_> {
         for op in &plan {
             self.in_plan[op.index()] = false;
         }
+        self.plan = plan;
+        self.pending = pending;
         // A relaxed plan's operators count only if applicable (conditions may add facts).
         let task = self.task;
         self.preferred

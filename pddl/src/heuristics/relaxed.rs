@@ -1,8 +1,9 @@
 //! The delete relaxation shared by h_max, h_add and h_FF: unary operators and a generalized
 //! Dijkstra over them, as in Fast Downward's relaxation heuristics.
 
+use super::lists::for_each_true;
 use super::queue::MonotoneQueue;
-use crate::task::{holds, FactId, OperatorId, Task};
+use crate::task::{OperatorId, Task};
 
 /// How the costs of an operator's preconditions combine.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -31,6 +32,8 @@ pub struct Relaxation {
     /// For each fact, the unary operators it is a precondition of.
     precondition_of: Vec<Vec<u32>>,
     goal: Vec<usize>,
+    /// Per fact: whether it is a goal not yet reached in the current exploration.
+    goal_pending: Vec<bool>,
     cost: Vec<u64>,
     supporter: Vec<u32>,
     unsatisfied: Vec<u32>,
@@ -96,6 +99,7 @@ impl Relaxation {
         }
         Relaxation {
             goal: task.goal.iter().map(|f| f.index()).collect(),
+            goal_pending: vec![false; facts],
             cost: vec![UNREACHED; facts],
             supporter: vec![NO_SUPPORTER; facts],
             unsatisfied: vec![0; unary.len()],
@@ -145,11 +149,14 @@ impl Relaxation {
             self.unsatisfied[index] = op.precondition.len() as u32;
             self.accumulated[index] = 0;
         }
-        for fact in 0..self.cost.len() {
-            if holds(state, FactId(fact as u32)) {
-                self.reach(fact, 0, NO_SUPPORTER);
+        let facts = self.cost.len();
+        for_each_true(state, facts, |fact| {
+            let fact = fact as usize;
+            if 0 < self.cost[fact] {
+                self.cost[fact] = 0;
+                self.queue.push(0, fact as u32);
             }
-        }
+        });
         for index in 0..self.unary.len() {
             if self.unary[index].precondition.is_empty() {
                 let (effect, cost) = (self.unary[index].effect, self.unary[index].cost);
@@ -157,20 +164,16 @@ impl Relaxation {
             }
         }
         let mut goals_left = self.goal.len();
-        let mut is_goal = vec![false; 0];
-        if goals_left > 0 {
-            is_goal = vec![false; self.cost.len()];
-            for &g in &self.goal {
-                is_goal[g] = true;
-            }
+        for &g in &self.goal {
+            self.goal_pending[g] = true;
         }
         while let Some((cost, fact)) = self.queue.pop() {
             let fact = fact as usize;
             if cost > self.cost[fact] {
                 continue;
             }
-            if goals_left > 0 && is_goal[fact] {
-                is_goal[fact] = false;
+            if goals_left > 0 && self.goal_pending[fact] {
+                self.goal_pending[fact] = false;
                 goals_left -= 1;
                 if goals_left == 0 && combine == Combine::Max {
                     break;
@@ -190,6 +193,10 @@ impl Relaxation {
                     self.reach(effect, reached, index as u32);
                 }
             }
+        }
+        // An unreachable goal stays pending: clear them all for the next exploration.
+        for &goal in &self.goal {
+            self.goal_pending[goal] = false;
         }
         let mut total = 0u64;
         for &goal in &self.goal {
