@@ -6,6 +6,7 @@
     python3 benches/planners.py [--time-limit 60] [--per-domain N] [--domains a,b] [--planners ...] > results.jsonl
     python3 benches/planners.py --summarize results.jsonl
     python3 benches/planners.py --sizes [--domains a,b]    # FD translator's sizes beside apf's
+    python3 benches/planners.py --problems depot/p03.pddl,gripper/prob04.pddl   # just these
     python3 benches/planners.py --suite hard [--time-limit 60] > hard.jsonl
         # per domain, the instances where FD's astar(lmcut()) needs 1-60 s of CPU: problems are
         # tried in size order with FD first, a domain ends at FD's first timeout, and every
@@ -212,6 +213,7 @@ def main():
     parser.add_argument("--summarize")
     parser.add_argument("--sizes", action="store_true")
     parser.add_argument("--suite", choices=["all", "hard"], default="all")
+    parser.add_argument("--problems", default="", help="only these, as folder/problem.pddl,...")
     args = parser.parse_args()
     if args.sizes:
         sizes(args.benchmarks, set(filter(None, args.domains.split(","))))
@@ -220,12 +222,16 @@ def main():
         summarize(args.summarize)
         return
     wanted = set(filter(None, args.domains.split(",")))
+    chosen = set(filter(None, args.problems.split(",")))
+    wanted |= {problem.split("/")[0] for problem in chosen}
     for folder in sorted(os.listdir(args.benchmarks)):
         path = os.path.join(args.benchmarks, folder)
         if not os.path.isdir(path) or (wanted and folder not in wanted):
             continue
         problems = sorted((f for f in os.listdir(path) if f.endswith(".pddl") and "domain" not in f),
                           key=lambda name: (len(name), name))[: args.per_domain]
+        if chosen:
+            problems = [p for p in problems if f"{folder}/{p}" in chosen]
         for problem in problems:
             domain, task = os.path.join(path, "domain.pddl"), os.path.join(path, problem)
             configs = args.planners.split(",")
