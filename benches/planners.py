@@ -194,11 +194,14 @@ def summarize(path):
         time_ratio = statistics.median(max(t[a]["cpu"], 0.001) / max(t[b]["cpu"], 0.001) for t in both)
         exp = [(t[a]["expanded"], t[b]["expanded"]) for t in both if t[a]["expanded"] and t[b]["expanded"]]
         exp_ratio = statistics.median(x / y for x, y in exp) if exp else float("nan")
-        rates = [(t[a]["evaluated"] / t[a]["search_time"], t[b]["evaluated"] / t[b]["search_time"])
-                 for t in both if t[a].get("evaluated") and t[b].get("evaluated")
-                 and t[a].get("search_time", 0) >= 0.1 and t[b].get("search_time", 0) >= 0.1]
+        # Per CPU second: FD's search time is CPU time; apf's is wall-clock, so its whole
+        # run's CPU time stands in (grounding included, which only lowers apf's rate).
+        def rate(r):
+            seconds = r["cpu"] if r["config"].startswith("apf-") else r.get("search_time")
+            return r["evaluated"] / seconds if r.get("evaluated") and seconds and seconds >= 0.1 else None
+        rates = [(rate(t[a]), rate(t[b])) for t in both if rate(t[a]) and rate(t[b])]
         rate = (f"; median evaluations/s {statistics.median(x for x, _ in rates):.0f} vs "
-                f"{statistics.median(y for _, y in rates):.0f} (searches of 0.1 s or more)") if rates else ""
+                f"{statistics.median(y for _, y in rates):.0f} per CPU second") if rates else ""
         print(f"{a} vs {b}: {len(both)} solved by both; median CPU ratio {time_ratio:.3f}; "
               f"median expansions ratio {exp_ratio:.3f}{rate}")
 
