@@ -6,6 +6,11 @@
     python3 benches/planners.py [--time-limit 60] [--per-domain N] [--domains a,b] [--planners ...] > results.jsonl
     python3 benches/planners.py --summarize results.jsonl
     python3 benches/planners.py --sizes [--domains a,b]    # FD translator's sizes beside apf's
+    python3 benches/planners.py --problems depot/p03.pddl,gripper/prob04.pddl   # just these
+    python3 benches/planners.py --suite hard [--time-limit 60] > hard.jsonl
+        # per domain, the instances where FD's astar(lmcut()) needs 1-60 s of CPU: problems are
+        # tried in size order with FD first, a domain ends at FD's first timeout, and every
+        # planner runs on the instances kept
 
 One run at a time. Configurations (FD's and pyperplan's names):
   apf-astar-lmcut   apf plan --search astar --heuristic lmcut (hmax where LM-cut refuses)
@@ -14,8 +19,11 @@ One run at a time. Configurations (FD's and pyperplan's names):
   apf-lazy-ff       apf plan --search lazy-gbfs --heuristic ff
   fd-lazy-ff        fast-downward.py --evaluator "h=ff()" --search "lazy_greedy([h], preferred=[h])"
   pp-gbf-hff        PYTHONHASHSEED=0 pyperplan -s gbf -H hff
-Each record: solved, plan cost, expansions, CPU seconds (user + system of the child, translator
-included for FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
+  apf-lama-first    apf plan --alias lama-first
+  fd-lama-first     fast-downward.py --alias lama-first
+Each record: solved, plan cost, expansions, evaluations and search seconds (as the planner reports
+them, for evaluations per second), CPU seconds (user + system of the child, translator included for
+FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
 CPU time for every planner: FD's driver sets `RLIMIT_CPU`, apf is given `--clock cpu`.
 """
 
@@ -45,18 +53,21 @@ def fd_driver():
 
 def command(config, domain, problem, limit, work):
     if config.startswith("apf-"):
-        search, heuristic = {"apf-astar-lmcut": ("astar", None), "apf-lazy-ff": ("lazy-gbfs", "ff")}[config]
-        args = [APF, "plan", domain, problem, "--search", search, "--time-limit", str(limit),
-                "--clock", "cpu", "--plan-file", os.path.join(work, "plan")]
-        if heuristic:
-            args += ["--heuristic", heuristic]
-        return args, {}
+        search = {"apf-astar-lmcut": ["--search", "astar"],
+                  "apf-lazy-ff": ["--search", "lazy-gbfs", "--heuristic", "ff"],
+                  "apf-lama-first": ["--alias", "lama-first"]}[config]
+        return [APF, "plan", domain, problem, "--time-limit", str(limit), "--clock", "cpu",
+                "--plan-file", os.path.join(work, "plan")] + search, {}
     if config.startswith("fd-"):
         search = {
             "fd-astar-lmcut": ["--search", "astar(lmcut())"],
             "fd-lazy-ff": ["--evaluator", "h=ff()", "--search", "lazy_greedy([h], preferred=[h])"],
+            "fd-lama-first": ["--alias", "lama-first"],
         }[config]
-        return [sys.executable, fd_driver(), "--overall-time-limit", str(limit), "--plan-file",
+        # The driver's options come before the files, the search's after them.
+        alias = search[:2] if search[0] == "--alias" else []
+        search = [] if alias else search
+        return [sys.executable, fd_driver(), *alias, "--overall-time-limit", str(limit), "--plan-file",
                 os.path.join(work, "plan"), domain, problem] + search, {}
     search = {"pp-astar-lmcut": ["-s", "astar", "-H", "lmcut"], "pp-gbf-hff": ["-s", "gbf", "-H", "hff"]}[config]
     return ["pyperplan"] + search + [domain, problem], {"PYTHONHASHSEED": "0"}
@@ -69,6 +80,18 @@ def expansions(config, text):
             found = re.findall(pattern, text)
             return int(found[-1]) if found else None
     return None
+
+
+def evaluations(config, text):
+    """(states evaluated, search seconds) as the planner reports them."""
+    patterns = {"apf": (r"evaluated (\d+),", r"search time ([0-9.]+) s"),
+                "fd-": (r"Evaluated (\d+) state", r"Search time: ([0-9.]+)s")}
+    for prefix, (count, seconds) in patterns.items():
+        if config.startswith(prefix):
+            found, took = re.findall(count, text), re.findall(seconds, text)
+            if found and took:
+                return int(found[-1]), float(took[-1])
+    return None, None
 
 
 def cost(config, text):
@@ -101,6 +124,7 @@ def run(config, domain, problem, limit):
         record = {"solved": solved, "cost": cost(config, text) if solved else None,
                   "expanded": expansions(config, text) if solved else None,
                   "cpu": round(cpu, 3), "wall": round(wall, 3), "exit": code}
+        record["evaluated"], record["search_time"] = evaluations(config, text)
         if config.startswith("apf-") and solved:
             check = subprocess.run([APF, "validate", domain, problem, os.path.join(work, "plan")],
                                    capture_output=True, text=True)
@@ -162,6 +186,7 @@ def summarize(path):
     for r in rows:
         by_task[r["problem"]][r["config"]] = r
     for a, b in [("apf-astar-lmcut", "fd-astar-lmcut"), ("apf-lazy-ff", "fd-lazy-ff"),
+                 ("apf-lama-first", "fd-lama-first"),
                  ("apf-astar-lmcut", "pp-astar-lmcut"), ("apf-lazy-ff", "pp-gbf-hff")]:
         both = [t for t in by_task.values() if a in t and b in t and t[a]["solved"] and t[b]["solved"]]
         if not both:
@@ -169,8 +194,16 @@ def summarize(path):
         time_ratio = statistics.median(max(t[a]["cpu"], 0.001) / max(t[b]["cpu"], 0.001) for t in both)
         exp = [(t[a]["expanded"], t[b]["expanded"]) for t in both if t[a]["expanded"] and t[b]["expanded"]]
         exp_ratio = statistics.median(x / y for x, y in exp) if exp else float("nan")
+        # Per CPU second: FD's search time is CPU time; apf's is wall-clock, so its whole
+        # run's CPU time stands in (grounding included, which only lowers apf's rate).
+        def rate(r):
+            seconds = r["cpu"] if r["config"].startswith("apf-") else r.get("search_time")
+            return r["evaluated"] / seconds if r.get("evaluated") and seconds and seconds >= 0.1 else None
+        rates = [(rate(t[a]), rate(t[b])) for t in both if rate(t[a]) and rate(t[b])]
+        rate = (f"; median evaluations/s {statistics.median(x for x, _ in rates):.0f} vs "
+                f"{statistics.median(y for _, y in rates):.0f} per CPU second") if rates else ""
         print(f"{a} vs {b}: {len(both)} solved by both; median CPU ratio {time_ratio:.3f}; "
-              f"median expansions ratio {exp_ratio:.3f}")
+              f"median expansions ratio {exp_ratio:.3f}{rate}")
 
 
 def main():
@@ -182,6 +215,8 @@ def main():
     parser.add_argument("--planners", default="apf-astar-lmcut,fd-astar-lmcut,apf-lazy-ff,fd-lazy-ff,pp-astar-lmcut,pp-gbf-hff")
     parser.add_argument("--summarize")
     parser.add_argument("--sizes", action="store_true")
+    parser.add_argument("--suite", choices=["all", "hard"], default="all")
+    parser.add_argument("--problems", default="", help="only these, as folder/problem.pddl,...")
     args = parser.parse_args()
     if args.sizes:
         sizes(args.benchmarks, set(filter(None, args.domains.split(","))))
@@ -190,15 +225,30 @@ def main():
         summarize(args.summarize)
         return
     wanted = set(filter(None, args.domains.split(",")))
+    chosen = set(filter(None, args.problems.split(",")))
+    wanted |= {problem.split("/")[0] for problem in chosen}
     for folder in sorted(os.listdir(args.benchmarks)):
         path = os.path.join(args.benchmarks, folder)
         if not os.path.isdir(path) or (wanted and folder not in wanted):
             continue
         problems = sorted((f for f in os.listdir(path) if f.endswith(".pddl") and "domain" not in f),
                           key=lambda name: (len(name), name))[: args.per_domain]
+        if chosen:
+            problems = [p for p in problems if f"{folder}/{p}" in chosen]
         for problem in problems:
-            for config in args.planners.split(","):
-                record = run(config, os.path.join(path, "domain.pddl"), os.path.join(path, problem), args.time_limit)
+            domain, task = os.path.join(path, "domain.pddl"), os.path.join(path, problem)
+            configs = args.planners.split(",")
+            if args.suite == "hard":
+                probe = run("fd-astar-lmcut", domain, task, args.time_limit)
+                if not probe["solved"] and probe["exit"] != 0 and probe["cpu"] >= args.time_limit * 0.9:
+                    break  # FD's first timeout: larger problems are harder still
+                if not (probe["solved"] and 1 <= probe["cpu"] <= 60):
+                    continue
+                probe.update(config="fd-astar-lmcut", domain=folder, problem=f"{folder}/{problem}")
+                print(json.dumps(probe), flush=True)
+                configs = [c for c in configs if c != "fd-astar-lmcut"]
+            for config in configs:
+                record = run(config, domain, task, args.time_limit)
                 record.update(config=config, domain=folder, problem=f"{folder}/{problem}")
                 print(json.dumps(record), flush=True)
 
