@@ -15,7 +15,6 @@ use apf::report::{
     write_picture, Block, DotEstimate, Page, Picture, SceneReport, Thresholds,
 };
 use apf::scene::{violations, write_problem, PoseFluents, Scene};
-use apf::sensor::DepthImage;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -23,9 +22,21 @@ use std::time::Instant;
 /// What `apf estimate` is asked.
 #[derive(clap::Args)]
 pub struct Request {
-    /// The observed depth image: 16-bit grayscale PNG in millimetres, 0 = no reading.
-    #[arg(long, value_name = "PNG")]
-    depth: PathBuf,
+    /// The observed depth image: 16-bit PNG, 32-bit float TIFF or NumPy .npy (units:
+    /// --depth-scale, else detected); 0, NaN and ±∞ are no reading.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "bag",
+        conflicts_with = "bag"
+    )]
+    depth: Option<PathBuf>,
+    #[command(flatten)]
+    bag: super::sensor::BagOptions,
+    #[command(flatten)]
+    frame: super::sensor::FrameChoice,
+    #[command(flatten)]
+    sensor: super::sensor::SensorOptions,
     /// The camera (default: the bundled Kinect v1 on a PR2's head).
     #[arg(long, value_name = "FILE")]
     camera: Option<PathBuf>,
@@ -77,15 +88,27 @@ pub struct Request {
 /// geometry, an unreadable or wrong-sized image, no valid pixel), 74 the report or stdout
 /// could not be written.
 pub fn run(request: &Request) -> CliResult {
-    let database = match &request.geometry {
+    let mut database = match &request.geometry {
         Some(path) => GeometryDb::load(path).map_err(CliError::input)?,
         None => GeometryDb::bundled(),
     };
     let objects = known_objects(request, &database)?;
-    let camera = super::input::load_camera(request.camera.as_deref())?;
-    let observed = DepthImage::read_png(&request.depth, &camera)
-        .map_err(CliError::input)?
-        .downsampled(request.downsample);
+    let sensed = super::sensor::read_request(
+        request.depth.as_deref(),
+        request.camera.as_deref(),
+        &request.bag,
+        &request.frame,
+        &request.sensor,
+        request.downsample,
+        &mut database,
+    )?;
+    let (camera, table) = (sensed.camera, sensed.table.as_str());
+    let observed = sensed.image.downsampled(request.downsample);
+    let source = request
+        .depth
+        .as_ref()
+        .or(request.bag.bag.as_ref())
+        .map_or(String::new(), |p| p.display().to_string());
     let goal = match &request.goal {
         Some(text) => {
             parse_problem(&format!(
@@ -99,7 +122,6 @@ pub fn run(request: &Request) -> CliResult {
         None => apf::pddl::ast::Formula::and(vec![]),
     };
     let working = camera.downsampled(request.downsample);
-    let table = "table-top";
     let renderer = Renderer::new(working, &database, table).map_err(CliError::input)?;
     let config = FilterConfig {
         particles_per_graph: request.particles as usize,
@@ -121,7 +143,7 @@ pub fn run(request: &Request) -> CliResult {
     .map_err(CliError::input)?;
     let start = Instant::now();
     let mut belief = FactoredBelief::new(model, config.clone(), observed)
-        .map_err(|error| CliError::Input(format!("{}: {error}", request.depth.display())))?;
+        .map_err(|error| CliError::Input(format!("{source}: {error}")))?;
     let progress = ProgressBar::new_spinner();
     progress.set_style(
         ProgressStyle::with_template("{spinner} assignment step {pos} {msg}")
@@ -148,6 +170,9 @@ pub fn run(request: &Request) -> CliResult {
         goal,
     };
 
+    for line in &sensed.lines {
+        outln!("{line}");
+    }
     outln!(
         "MAP graph: p = {:.3}, {} after {iterations} iteration{} ({} group{}, {graphs} graph hypotheses, {} assignment{} tried, {:.2} s)",
         estimate.map_probability(),
@@ -188,6 +213,7 @@ pub fn run(request: &Request) -> CliResult {
     }
     if let Some(dir) = &request.out {
         write_report(dir, &belief, &scene, &database, &estimate, seconds)?;
+        sensed.write_table(dir)?;
         outln!("report: {}", dir.display());
     }
     if !estimate.fit.good {
