@@ -7,7 +7,7 @@ use apf::pddl::ast::{Atom, Formula, InitElement, Name, Problem};
 use apf::pddl::{check_domain, check_problem, parse_domain, parse_problem, print_problem};
 use apf::scene::random::RandomScene;
 use apf::scene::{
-    read_scene, violations, write_problem, NodeId, PoseFluents, Relation, Scene, SceneError,
+    read_scene, violations, write_problem, NodeId, Pose2, PoseFluents, Relation, Scene, SceneError,
     SceneGraph, ValidityOptions, Violation, BUNDLED_DOMAIN,
 };
 use proptest::prelude::*;
@@ -343,4 +343,63 @@ fn fast_downward_plans_the_symbolic_scenes() {
         );
     }
     let _ = std::fs::remove_dir_all(&work);
+}
+
+/// A draw that once held two cans 45 mm into each other (proptest found it): parry measured
+/// their overlap as 0.2 mm in one order of the pair, so the draw let them be.
+#[test]
+fn a_crowded_draw_keeps_its_cans_apart() {
+    let database = database();
+    let graph = draw(17640810896193986352, 6);
+    let found = violations(&graph, &database, &ValidityOptions::default());
+    assert!(found.is_empty(), "drawn scene invalid: {found:?}");
+}
+
+/// Support and containment use the real outlines: a can is a disc, not its bounding square
+/// turned with its yaw.
+#[test]
+fn a_can_is_round_in_a_bowl_and_under_a_block() {
+    let database = database();
+    let mut graph = SceneGraph::new("table", "table-top");
+    let table = graph.table();
+    let bowl = graph
+        .add_object("bowl", "bowl-16cm", table, Relation::On, Pose2::default())
+        .expect("fresh name");
+    // 3 mm clear of the bowl's inner wall, turned by 45°: a disc does not reach the wall.
+    let clear = 0.072 - 0.033 - 0.003;
+    graph
+        .add_object(
+            "can",
+            "can-330ml",
+            bowl,
+            Relation::In,
+            Pose2::new(clear, 0.0, 0.785),
+        )
+        .expect("fresh name");
+    assert_eq!(
+        violations(&graph, &database, &ValidityOptions::default()),
+        vec![]
+    );
+
+    let mut graph = SceneGraph::new("table", "table-top");
+    let table = graph.table();
+    let can = graph
+        .add_object("can", "can-330ml", table, Relation::On, Pose2::default())
+        .expect("fresh name");
+    // On the diagonal, 10.8 mm past the lid's rim: inside the lid's bounding square, off the lid.
+    let off = (0.033 + 0.0108) / 2f64.sqrt();
+    graph
+        .add_object(
+            "block",
+            "block-6cm",
+            can,
+            Relation::On,
+            Pose2::new(off, off, 0.0),
+        )
+        .expect("fresh name");
+    let found = violations(&graph, &database, &ValidityOptions::default());
+    assert!(
+        matches!(found.as_slice(), [Violation::NotSupported { overshoot, .. }] if (overshoot - 0.0108).abs() < 0.001),
+        "{found:?}"
+    );
 }

@@ -63,6 +63,13 @@ pub fn penetration(
     pose_b: &Isometry3<f64>,
     b: &Geometry,
 ) -> f64 {
+    // parry's contact of two deeply overlapping convex hulls can come out near zero in one
+    // order of the pair and right in the other (two cans 45 mm into each other read 0.2 mm one
+    // way): the deeper of both orders is the depth.
+    one_way(pose_a, a, pose_b, b).max(one_way(pose_b, b, pose_a, a))
+}
+
+fn one_way(pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &Geometry) -> f64 {
     let (pose_a, pose_b) = (pose_a.cast::<f32>(), pose_b.cast::<f32>());
     let mut deepest = 0.0f32;
     for part_a in &a.parts {

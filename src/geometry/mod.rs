@@ -9,11 +9,13 @@
 pub mod collision;
 mod database;
 mod mesh;
+mod outline;
 mod support;
 
 pub use collision::ConvexPart;
 pub use database::{GeometryDb, GeometryError, BUNDLED_GEOMETRY};
 pub use mesh::{MeshError, TriangleMesh};
+pub use outline::Outline;
 pub use support::{Rect2, SupportSurface};
 
 use nalgebra::{Point2, Point3, Vector2, Vector3};
@@ -52,6 +54,8 @@ pub struct Geometry {
     pub cavity: Option<SupportSurface>,
     /// The rectangle it covers when resting (its bounding box seen from above).
     pub footprint: Rect2,
+    /// Its real shape seen from above: the footprint, or a disc for a round mesh.
+    pub outline: Outline,
 }
 
 impl Geometry {
@@ -65,12 +69,13 @@ impl Geometry {
             size,
             mesh: TriangleMesh::cuboid(centre, size),
             parts: vec![ConvexPart::cuboid(centre, size)],
-            top: Some(SupportSurface {
-                area: Rect2::new(Point2::origin(), size.xy() / 2.0),
-                z: size.z,
-            }),
+            top: Some(SupportSurface::rect(
+                Rect2::new(Point2::origin(), size.xy() / 2.0),
+                size.z,
+            )),
             cavity: None,
             footprint: Rect2::new(Point2::origin(), size.xy() / 2.0),
+            outline: Rect2::new(Point2::origin(), size.xy() / 2.0).into(),
         }
     }
 
@@ -116,11 +121,12 @@ impl Geometry {
                 .map(|(centre, piece)| ConvexPart::cuboid(*centre, *piece))
                 .collect(),
             top: None,
-            cavity: Some(SupportSurface {
-                area: Rect2::new(Point2::origin(), Vector2::new(hx - wall, hy - wall)),
-                z: floor,
-            }),
+            cavity: Some(SupportSurface::rect(
+                Rect2::new(Point2::origin(), Vector2::new(hx - wall, hy - wall)),
+                floor,
+            )),
             footprint: Rect2::new(Point2::origin(), Vector2::new(hx, hy)),
+            outline: Rect2::new(Point2::origin(), Vector2::new(hx, hy)).into(),
         }
     }
 
@@ -134,6 +140,9 @@ impl Geometry {
         let size = high - low;
         let top = flat_top(&mesh, size.z);
         let hull = ConvexPart::hull(&mesh.vertices)?;
+        let footprint = Rect2::new(Point2::origin(), size.xy() / 2.0);
+        let outline =
+            Outline::disc_through(mesh.vertices.iter().map(|v| v.xy())).unwrap_or(footprint.into());
         Some(Geometry {
             name: name.to_string(),
             description: None,
@@ -143,7 +152,8 @@ impl Geometry {
             parts: vec![hull],
             top,
             cavity: None,
-            footprint: Rect2::new(Point2::origin(), size.xy() / 2.0),
+            footprint,
+            outline,
         })
     }
 
@@ -154,6 +164,28 @@ impl Geometry {
             self.cavity.as_ref()
         } else {
             self.top.as_ref()
+        }
+    }
+
+    /// The yaw turn that leaves it looking the same: a quarter turn for a square box or
+    /// container, a half turn for any other box, none for a round mesh (yaw means nothing
+    /// there), a whole turn for any other mesh.
+    ///
+    /// ```
+    /// use apf::geometry::GeometryDb;
+    /// let database = GeometryDb::bundled();
+    /// let period = |name| database.get(name).expect("bundled").yaw_period();
+    /// assert_eq!(period("block-6cm"), Some(std::f64::consts::FRAC_PI_2));
+    /// assert_eq!(period("colgate-box"), Some(std::f64::consts::PI));
+    /// assert_eq!(period("can-330ml"), None);
+    /// ```
+    pub fn yaw_period(&self) -> Option<f64> {
+        use std::f64::consts::{FRAC_PI_2, PI, TAU};
+        match (self.kind, self.outline) {
+            (_, Outline::Disc { .. }) => None,
+            (ShapeKind::Mesh, _) => Some(TAU),
+            _ if (self.size.x - self.size.y).abs() < 1e-6 => Some(FRAC_PI_2),
+            _ => Some(PI),
         }
     }
 
@@ -169,6 +201,7 @@ fn flat_top(mesh: &TriangleMesh, height: f64) -> Option<SupportSurface> {
     let mut low = Point2::new(f64::INFINITY, f64::INFINITY);
     let mut high = Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut area = 0.0;
+    let mut corners = Vec::new();
     for index in 0..mesh.triangles.len() {
         let [a, b, c] = mesh.triangle(index, &nalgebra::Isometry3::identity());
         let normal = (b - a).cross(&(c - a));
@@ -179,11 +212,17 @@ fn flat_top(mesh: &TriangleMesh, height: f64) -> Option<SupportSurface> {
             for p in [a, b, c] {
                 low = low.inf(&p.xy());
                 high = high.sup(&p.xy());
+                corners.push(p.xy());
             }
         }
     }
-    (area >= MIN_AREA).then(|| SupportSurface {
-        area: Rect2::new(nalgebra::center(&low, &high), (high - low) / 2.0),
+    let bounds = Rect2::new(nalgebra::center(&low, &high), (high - low) / 2.0);
+    // The outline lives in the support frame, centred where the bounds are.
+    let outline = Outline::disc_through(corners.into_iter().map(|p| p - bounds.centre.coords))
+        .unwrap_or(Rect2::new(Point2::origin(), bounds.half).into());
+    (area >= MIN_AREA).then_some(SupportSurface {
+        area: bounds,
+        outline,
         z: height,
     })
 }

@@ -51,12 +51,26 @@ impl Rect2 {
     }
 }
 
-/// A flat surface an object can rest on: a rectangle at height `z` of its owner's frame. A child
-/// resting on it has its pose measured from the rectangle's centre (its support frame).
+/// A flat surface an object can rest on: an outline at height `z` of its owner's frame. A child
+/// resting on it has its pose measured from the bounding rectangle's centre (its support frame).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SupportSurface {
-    /// The usable area.
+    /// The rectangle bounding the usable area.
     pub area: Rect2,
+    /// The usable area's real shape (a can's lid is a disc) in the support frame — centred
+    /// where `area` is: what support and containment test.
+    pub outline: super::Outline,
     /// Its height above the owner's base.
     pub z: f64,
+}
+
+impl SupportSurface {
+    /// A rectangular surface.
+    pub fn rect(area: Rect2, z: f64) -> SupportSurface {
+        SupportSurface {
+            area,
+            outline: Rect2::new(Point2::origin(), area.half).into(),
+            z,
+        }
+    }
 }

@@ -16,7 +16,7 @@ use nalgebra::{Isometry3, Point2, Translation3};
 /// use apf::geometry::{Rect2, SupportSurface};
 /// use apf::scene::placement::support_frame;
 /// use nalgebra::{Isometry3, Point2, Point3, Vector2};
-/// let top = SupportSurface { area: Rect2::new(Point2::new(0.01, 0.0), Vector2::new(0.03, 0.03)), z: 0.06 };
+/// let top = SupportSurface::rect(Rect2::new(Point2::new(0.01, 0.0), Vector2::new(0.03, 0.03)), 0.06);
 /// let frame = support_frame(&Isometry3::translation(0.1, 0.0, 0.0), &top);
 /// assert!((frame * Point3::origin() - Point3::new(0.11, 0.0, 0.06)).norm() < 1e-12);
 /// ```

@@ -2,7 +2,6 @@
 //! seed. Property tests and the filter's synthetic experiments start from these.
 
 use crate::geometry::{collision, GeometryDb, Rect2};
-use crate::scene::validity::footprint_fits;
 use crate::scene::{NodeId, Pose2, Relation, SceneGraph};
 use nalgebra::{Point2, Vector2};
 use rand::{Rng, RngExt};
@@ -142,16 +141,20 @@ impl RandomScene {
             centre.y + rng.random_range(-half.y..=half.y),
         );
         let fits = match relation {
-            // The whole footprint inside the walls, with a millimetre to spare.
+            // The whole outline inside the walls, with a millimetre to spare.
             Relation::In => {
-                footprint_fits(&geometry.footprint, position, yaw, surface.area.half, 0.001)
+                surface
+                    .outline
+                    .shrunk(0.001)
+                    .overhang(&geometry.outline, position, yaw)
+                    == 0.0
             }
-            // On the table the footprint stays on the table top; on an object the centre is over
-            // its top (static stability), as the position above guarantees.
+            // On the table the outline stays on the table top; on an object the centre is over
+            // its top (static stability; a can's lid is round).
             _ if parent == scene.table() => {
-                footprint_fits(&geometry.footprint, position, yaw, surface.area.half, 0.0)
+                surface.outline.overhang(&geometry.outline, position, yaw) == 0.0
             }
-            _ => true,
+            _ => surface.outline.overshoot(&position) == 0.0,
         };
         fits.then_some((parent, relation, Pose2::new(position.x, position.y, yaw)))
     }

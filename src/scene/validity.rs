@@ -3,7 +3,7 @@
 
 use crate::geometry::{collision, GeometryDb};
 use crate::scene::{NodeId, Relation, SceneGraph};
-use nalgebra::{Point2, Rotation2, Vector2};
+use nalgebra::Rotation2;
 use serde::Serialize;
 
 /// What "resting on a surface" demands.
@@ -276,17 +276,14 @@ fn support_violation(
         });
     };
     let pose = scene.pose(id)?;
-    let area = crate::geometry::Rect2::new(Point2::origin(), surface.area.half);
-    let centre_overshoot = area.overshoot(&(pose.position() + child.footprint.centre.coords));
-    let footprint_overshoot = {
-        let rotation = Rotation2::new(pose.yaw);
-        child
-            .footprint
-            .corners()
-            .iter()
-            .map(|corner| area.overshoot(&(pose.position() + rotation * corner.coords)))
-            .fold(0.0, f64::max)
-    };
+    // Both in the support frame, with the real outlines: a can's lid is a disc, not its
+    // bounding square, and a can turned in a bowl stays a disc.
+    let rotation = Rotation2::new(pose.yaw);
+    let centre = pose.position() + rotation * child.footprint.centre.coords;
+    let centre_overshoot = surface.outline.overshoot(&centre);
+    let footprint_overshoot = surface
+        .outline
+        .overhang(&child.outline, pose.position(), pose.yaw);
     let tolerance = options.support_tolerance;
     match relation {
         Relation::In if footprint_overshoot > tolerance => Some(Violation::NotInside {
@@ -348,23 +345,6 @@ fn interpenetrations(
         }
     }
     found
-}
-
-/// Whether an object's footprint, rotated by `yaw` and placed at `position`, fits within a
-/// rectangle of half sizes `half` centred at the origin, with `margin` to spare.
-pub(crate) fn footprint_fits(
-    footprint: &crate::geometry::Rect2,
-    position: Point2<f64>,
-    yaw: f64,
-    half: Vector2<f64>,
-    margin: f64,
-) -> bool {
-    let rotation = Rotation2::new(yaw);
-    let area = crate::geometry::Rect2::new(Point2::origin(), half.add_scalar(-margin));
-    footprint
-        .corners()
-        .iter()
-        .all(|corner| area.overshoot(&(position + rotation * corner.coords)) == 0.0)
 }
 
 #[cfg(test)]
