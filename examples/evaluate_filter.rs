@@ -14,8 +14,9 @@
 //! running anything.
 
 use apf::eval::clutter::{Arrangement, ClutterScene};
-use apf::eval::filter::{trial, Calibration, Row, Trial};
-use apf::filter::FilterConfig;
+use apf::eval::filter::{out_of_sample, trial, Calibration, Row, Trial};
+use apf::filter::calibration::fit_reliability;
+use apf::filter::{FilterConfig, Verdict};
 use apf::geometry::GeometryDb;
 use apf::scene::{read_scene, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
@@ -178,7 +179,29 @@ fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
     }
     let all: Vec<&Trial> = trials.iter().map(|(_, t)| t).collect();
     let calibration = Calibration::new(&all);
-    let _ = writeln!(report, "\n{}", calibration_table(&calibration));
+    let _ = writeln!(
+        report,
+        "\nAs reported (in sample: the compiled reliability table was fitted on these trials):\n\n{}",
+        calibration_table(&calibration)
+    );
+    let held_out = out_of_sample(&all);
+    let held_out: Vec<&Trial> = held_out.iter().collect();
+    let calibration = Calibration::new(&held_out);
+    let _ = writeln!(
+        report,
+        "\nOut of sample (each trial calibrated by a table fitted on the others):\n\n{}",
+        calibration_table(&calibration)
+    );
+    let fitted = fit_reliability(
+        all.iter()
+            .filter_map(|t| Some((t.verdict?, t.search_probability, t.correct))),
+    );
+    let counts = Verdict::ALL.map(|v| all.iter().filter(|t| t.verdict == Some(v)).count());
+    let _ = writeln!(
+        report,
+        "\nReliability per verdict fitted on these trials (converged, unsettled, poor fit, lost): {:.3?}, from {counts:?} trials.",
+        fitted
+    );
     if let Err(error) = apf::report::reliability_diagram(diagram, &calibration.bins) {
         eprintln!("{error}");
     }

@@ -57,6 +57,10 @@ pub struct Request {
     /// The measurement model.
     #[arg(long, value_enum, default_value_t = Model_::Robust)]
     likelihood: Model_,
+    /// Keep every yaw at 0, as the paper's filter does (by default yaw is estimated for every
+    /// object whose shape changes with it, and estimate.pddl writes it).
+    #[arg(long)]
+    fixed_yaw: bool,
     /// The goal written into estimate.pddl, as a PDDL formula (default: `(and)`).
     #[arg(long, value_name = "FORMULA")]
     goal: Option<String>,
@@ -162,6 +166,7 @@ pub fn run(request: &Request) -> u8 {
             Model_::Robust => LikelihoodModel::robust(),
             Model_::Ssd => LikelihoodModel::sliding_window_ssd(),
         },
+        estimate_yaw: !request.fixed_yaw,
         ..FilterConfig::default()
     };
     let model = match Model::new(
@@ -219,7 +224,7 @@ pub fn run(request: &Request) -> u8 {
     );
     outln!("{}", fit_line(&estimate.fit, request.downsample));
     out!("{}", scene_tree(&scene, &database));
-    outln!("world positions (mm, centre of the base) ± spread:");
+    outln!("world positions (mm, centre of the base) ± spread, yaw in the parent's frame (°) ± spread:");
     for object in estimate.objects.iter().filter(|o| {
         matches!(
             o.relation,
@@ -227,8 +232,16 @@ pub fn run(request: &Request) -> u8 {
         )
     }) {
         let [x, y, z] = object.world.map(|c| c * 1000.0);
+        let yaw = match object.yaw_spread {
+            Some(spread) => format!(
+                "  yaw {:6.1} ± {:.1}",
+                object.pose.yaw.to_degrees(),
+                spread.to_degrees()
+            ),
+            None => String::new(),
+        };
         outln!(
-            "  {:<12} ({x:7.1} {y:7.1} {z:7.1}) ± {:.1}",
+            "  {:<12} ({x:7.1} {y:7.1} {z:7.1}) ± {:.1}{yaw}",
             object.name,
             object.spread * 1000.0
         );
@@ -239,6 +252,19 @@ pub fn run(request: &Request) -> u8 {
         for graph in runners {
             outln!("  {:.4}  {}", graph.probability, graph.class);
         }
+    }
+    if estimate.unlisted > 0.0 {
+        // The calibration's remainder: see docs/filter.md, "Calibration".
+        outln!(
+            "  {:.4}  none of the graphs searched (how often estimates that are {} missed the scene)",
+            estimate.unlisted,
+            match estimate.verdict {
+                Some(apf::filter::Verdict::Converged) => "converged",
+                Some(apf::filter::Verdict::Unsettled) => "not settled",
+                Some(apf::filter::Verdict::PoorFit) => "settled on a poor fit",
+                _ => "neither settled nor a good fit",
+            }
+        );
     }
     let invalid = violations(&scene.graph, &database, &config.validity);
     for violation in &invalid {

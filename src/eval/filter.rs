@@ -9,6 +9,7 @@ use super::clutter::Arrangement;
 use crate::filter::{known_objects, structure_of, Estimate, FilterConfig, Model, ModelError};
 use crate::filter::{FactoredBelief, KnownObject, Parent};
 use crate::geometry::GeometryDb;
+use crate::pddl::deadline::process_cpu_time;
 use crate::render::Renderer;
 use crate::scene::SceneGraph;
 use crate::sensor::{Camera, DepthImage, KinectNoise};
@@ -28,13 +29,23 @@ pub struct Trial {
     pub map_class: String,
     /// Whether the MAP graph class is the true one.
     pub correct: bool,
-    /// The MAP class's probability.
+    /// The MAP class's probability, as reported (calibrated).
     pub map_probability: f64,
+    /// The MAP class's probability as the search found it, before calibration.
+    #[serde(default)]
+    pub search_probability: f64,
+    /// What the estimate showed of itself ([`crate::filter::Verdict`]).
+    #[serde(default)]
+    pub verdict: Option<crate::filter::Verdict>,
     /// Each present object's position error (metres), objects of one geometry matched to
     /// minimize the total; empty when the graph is wrong.
     pub errors: Vec<f64>,
     /// For each of those objects, whether its reported 95% interval holds the truth.
     pub covered: Vec<bool>,
+    /// Of those objects whose yaw is estimated, the yaw error (radians, modulo the shape's
+    /// symmetry) and whether ±1.96 reported yaw spreads hold the truth.
+    #[serde(default)]
+    pub yaw: Vec<(f64, bool)>,
     /// Iterations run.
     pub iterations: usize,
     /// Whether the convergence test held at the end.
@@ -43,6 +54,10 @@ pub struct Trial {
     pub explained: f64,
     /// Wall-clock seconds of the whole estimate.
     pub seconds: f64,
+    /// CPU seconds of the whole estimate, every thread's (on a machine busy with other work,
+    /// what the estimate itself cost; on an idle 2-core one, about twice the wall clock).
+    #[serde(default)]
+    pub cpu_seconds: f64,
 }
 
 impl Trial {
@@ -116,6 +131,7 @@ pub fn trial(
     let (model, observation) = estimation_setup(truth, database, camera, sensor, config, seed)?;
     let (objects, robots) = (model.objects.clone(), model.robots.clone());
     let start = Instant::now();
+    let cpu_start = process_cpu_time();
     let config = FilterConfig {
         seed,
         ..config.clone()
@@ -124,12 +140,21 @@ pub fn trial(
         FactoredBelief::new(model, config, observation).map_err(|_| ModelError::NoObjects)?;
     let estimate = belief.run(|_| {});
     let seconds = start.elapsed().as_secs_f64();
+    let cpu_seconds = process_cpu_time()
+        .zip(cpu_start)
+        .map_or(f64::NAN, |(end, begin)| (end - begin).as_secs_f64());
     let true_class = structure_of(truth, &objects, &robots).class_key(&objects);
     let correct = true_class == estimate.map_class();
-    let (errors, covered) = if correct {
-        matched_errors(truth, database, &objects, &estimate)
+    let (errors, covered, yaw) = if correct {
+        matched_errors(
+            truth,
+            database,
+            &objects,
+            &estimate,
+            &belief.model().geometries,
+        )
     } else {
-        (Vec::new(), Vec::new())
+        (Vec::new(), Vec::new(), Vec::new())
     };
     Ok(Trial {
         objects: objects.len(),
@@ -138,12 +163,16 @@ pub fn trial(
         true_class: true_class.to_string(),
         correct,
         map_probability: estimate.map_probability(),
+        search_probability: estimate.map_probability() / (1.0 - estimate.unlisted).max(1e-12),
+        verdict: estimate.verdict,
         errors,
         covered,
+        yaw,
         iterations: belief.iterations(),
         converged: estimate.converged,
         explained: estimate.fit.explained,
         seconds,
+        cpu_seconds,
     })
 }
 
@@ -155,8 +184,9 @@ fn matched_errors(
     database: &GeometryDb,
     objects: &[KnownObject],
     estimate: &Estimate,
-) -> (Vec<f64>, Vec<bool>) {
-    let truth_world: Vec<Option<[f64; 3]>> = objects
+    geometries: &[crate::geometry::Geometry],
+) -> (Vec<f64>, Vec<bool>, Vec<(f64, bool)>) {
+    let truth_world: Vec<Option<([f64; 3], f64)>> = objects
         .iter()
         .map(|o| {
             let id = truth.find(&o.name)?;
@@ -164,14 +194,21 @@ fn matched_errors(
                 return None;
             }
             let t = truth.world_pose(id, database)?.translation.vector;
-            Some([t.x, t.y, t.z])
+            Some(([t.x, t.y, t.z], truth.pose(id)?.yaw))
         })
         .collect();
+    // The yaw error modulo the shape's symmetry, and whether the reported spread covers it.
+    let yaw_error = |guess: &crate::filter::ObjectEstimate, truth_yaw: f64, i: usize| {
+        let period = geometries[i].yaw_period()?;
+        let spread = guess.yaw_spread?;
+        let error = (guess.pose.yaw - truth_yaw + period / 2.0).rem_euclid(period) - period / 2.0;
+        Some((error.abs(), error.abs() <= 1.96 * spread))
+    };
     let present = |p: &Parent| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_));
     let distance = |a: [f64; 3], b: [f64; 3]| {
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
     };
-    let (mut errors, mut covered) = (Vec::new(), Vec::new());
+    let (mut errors, mut covered, mut yaws) = (Vec::new(), Vec::new(), Vec::new());
     let mut geometries: Vec<&str> = objects.iter().map(|o| o.geometry.as_str()).collect();
     geometries.sort();
     geometries.dedup();
@@ -179,20 +216,25 @@ fn matched_errors(
         let members: Vec<usize> = (0..objects.len())
             .filter(|i| objects[*i].geometry == geometry)
             .collect();
-        let truths: Vec<[f64; 3]> = members.iter().filter_map(|i| truth_world[*i]).collect();
+        let truths: Vec<([f64; 3], f64)> = members.iter().filter_map(|i| truth_world[*i]).collect();
         let guesses: Vec<usize> = members
             .iter()
             .copied()
             .filter(|i| present(&estimate.structure.parents[*i]))
             .collect();
-        let mut best: Option<(f64, Vec<(f64, bool)>)> = None;
+        type Pair = (f64, bool, Option<(f64, bool)>);
+        let mut best: Option<(f64, Vec<Pair>)> = None;
         permutations(guesses.len(), &mut |order| {
-            let pairs: Vec<(f64, bool)> = truths
+            let pairs: Vec<Pair> = truths
                 .iter()
                 .zip(order)
-                .map(|(t, g)| {
+                .map(|((t, yaw), g)| {
                     let guess = &estimate.objects[guesses[*g]];
-                    (distance(*t, guess.world), guess.interval_covers(t[0], t[1]))
+                    (
+                        distance(*t, guess.world),
+                        guess.interval_covers(t[0], t[1]),
+                        yaw_error(guess, *yaw, guesses[*g]),
+                    )
                 })
                 .collect();
             let total: f64 = pairs.iter().map(|p| p.0).sum();
@@ -200,12 +242,13 @@ fn matched_errors(
                 best = Some((total, pairs));
             }
         });
-        for (error, inside) in best.map(|(_, pairs)| pairs).unwrap_or_default() {
+        for (error, inside, yaw) in best.map(|(_, pairs)| pairs).unwrap_or_default() {
             errors.push(error);
             covered.push(inside);
+            yaws.extend(yaw);
         }
     }
-    (errors, covered)
+    (errors, covered, yaws)
 }
 
 fn permutations(n: usize, visit: &mut impl FnMut(&[usize])) {
@@ -240,10 +283,16 @@ pub struct Row {
     pub error: [f64; 3],
     /// The share of objects whose 95% interval covers the truth.
     pub coverage: f64,
+    /// Yaw error over the objects whose yaw is estimated: median, 90th percentile, max (rad).
+    pub yaw_error: [f64; 3],
+    /// The share of those whose ±1.96 yaw spreads cover the truth.
+    pub yaw_coverage: f64,
     /// Iterations: median, 90th percentile, max.
     pub iterations: [f64; 3],
     /// Seconds per estimate: median, 90th percentile, max.
     pub seconds: [f64; 3],
+    /// CPU seconds per estimate: median, 90th percentile, max.
+    pub cpu_seconds: [f64; 3],
     /// Trials that converged.
     pub converged: usize,
 }
@@ -253,14 +302,18 @@ impl Row {
     pub fn new(name: &str, trials: &[&Trial]) -> Row {
         let errors: Vec<f64> = trials.iter().flat_map(|t| t.errors.clone()).collect();
         let covered: Vec<bool> = trials.iter().flat_map(|t| t.covered.clone()).collect();
+        let yaws: Vec<(f64, bool)> = trials.iter().flat_map(|t| t.yaw.clone()).collect();
         Row {
             name: name.to_string(),
             trials: trials.len(),
             correct: trials.iter().filter(|t| t.correct).count(),
             error: tails(errors),
             coverage: covered.iter().filter(|c| **c).count() as f64 / covered.len().max(1) as f64,
+            yaw_error: tails(yaws.iter().map(|y| y.0).collect()),
+            yaw_coverage: yaws.iter().filter(|y| y.1).count() as f64 / yaws.len().max(1) as f64,
             iterations: tails(trials.iter().map(|t| t.iterations as f64).collect()),
             seconds: tails(trials.iter().map(|t| t.seconds).collect()),
+            cpu_seconds: tails(trials.iter().map(|t| t.cpu_seconds).collect()),
             converged: trials.iter().filter(|t| t.converged).count(),
         }
     }
@@ -268,7 +321,7 @@ impl Row {
     /// The Markdown table header rows.
     pub fn header(title: &str) -> String {
         format!(
-            "| {title} | MAP graph right | position error median / p90 / max | 95% interval covers | iterations median / p90 | converged | time median / p90 / max |\n|---|---:|---:|---:|---:|---:|---:|"
+            "| {title} | MAP graph right | position error median / p90 / max | 95% interval covers | yaw error median / p90 / max | yaw interval covers | iterations median / p90 | converged | time median / p90 / max | CPU median / p90 / max |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         )
     }
 
@@ -276,7 +329,7 @@ impl Row {
     pub fn markdown(&self) -> String {
         let mm = |m: f64| m * 1000.0;
         format!(
-            "| {} | {}/{} ({:.0}%) | {:.1} / {:.1} / {:.1} mm | {:.0}% | {:.0} / {:.0} | {}/{} | {:.2} / {:.2} / {:.2} s |",
+            "| {} | {}/{} ({:.0}%) | {:.1} / {:.1} / {:.1} mm | {:.0}% | {:.1} / {:.1} / {:.1}° | {:.0}% | {:.0} / {:.0} | {}/{} | {:.2} / {:.2} / {:.2} s | {:.2} / {:.2} / {:.2} s |",
             self.name,
             self.correct,
             self.trials,
@@ -285,6 +338,10 @@ impl Row {
             mm(self.error[1]),
             mm(self.error[2]),
             100.0 * self.coverage,
+            self.yaw_error[0].to_degrees(),
+            self.yaw_error[1].to_degrees(),
+            self.yaw_error[2].to_degrees(),
+            100.0 * self.yaw_coverage,
             self.iterations[0],
             self.iterations[1],
             self.converged,
@@ -292,6 +349,9 @@ impl Row {
             self.seconds[0],
             self.seconds[1],
             self.seconds[2],
+            self.cpu_seconds[0],
+            self.cpu_seconds[1],
+            self.cpu_seconds[2],
         )
     }
 }
@@ -349,4 +409,27 @@ impl Calibration {
             confident: (sure.len(), sure.iter().filter(|t| t.correct).count()),
         }
     }
+}
+
+/// The trials as a reliability table fitted without each of them would report them: each
+/// trial's search probability times the reliability of its verdict refitted on all the *other*
+/// trials ([`crate::filter::calibration::fit_reliability`]) — the calibration out of sample.
+/// Trials without a verdict (older logs) keep their probability.
+pub fn out_of_sample(trials: &[&Trial]) -> Vec<Trial> {
+    use crate::filter::calibration::fit_reliability;
+    (0..trials.len())
+        .map(|k| {
+            let mut trial = trials[k].clone();
+            if let Some(verdict) = trial.verdict {
+                let others = trials
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != k)
+                    .filter_map(|(_, t)| Some((t.verdict?, t.search_probability, t.correct)));
+                trial.map_probability =
+                    trial.search_probability * fit_reliability(others)[verdict.index()];
+            }
+            trial
+        })
+        .collect()
 }

@@ -3,11 +3,12 @@
 
 use super::estimate::{estimate, graph_masses, Estimate};
 use super::fit::Fit;
-use super::hypotheses::{enumerate, flat, propose, Parent, Structure};
+use super::hypotheses::{enumerate, flat, neighbours, propose, ClassKey, Parent, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
 use super::model::{FilterConfig, Model};
 use super::predict::{predict_particle, predict_structure, Action};
+use super::refine::{score_particles, Search};
 use super::resample::{allocate, effective_sample_size, normalized, systematic};
 use super::{diffuse, GraphBelief, Particle};
 use crate::sensor::DepthImage;
@@ -45,6 +46,16 @@ const MCMC_PROPOSALS: usize = 8;
 
 /// Iterations run at least when graphs are sampled.
 const MCMC_MIN_ITERATIONS: usize = 12;
+
+/// Graph moves taken from the MAP at most per run ([`super::refine`]).
+const MAX_MOVES: usize = 4;
+
+/// Iterations after a move, at least, to weigh the newcomer against the old MAP.
+const AFTER_MOVE: usize = 3;
+
+/// Neighbours of the MAP whose best particle comes within this many tempered log-units of
+/// the MAP's enter the belief ([`super::refine`]).
+const MOVE_MARGIN: f64 = 3.0;
 
 /// What one iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -85,6 +96,9 @@ pub struct Belief {
     history: Vec<IterationStats>,
     /// What log-likelihoods are divided by (see [`FilterConfig::temperature`]).
     temperature: f64,
+    /// MAP classes whose neighbours were searched and found no better (until the next
+    /// observation).
+    searched: Vec<ClassKey>,
 }
 
 impl Belief {
@@ -111,6 +125,7 @@ impl Belief {
             pending: 0,
             converged: None,
             history: Vec::new(),
+            searched: Vec::new(),
         };
         let start = Instant::now();
         let structures: Vec<Structure> = match enumerate(
@@ -169,6 +184,7 @@ impl Belief {
             convergence.map_mass,
             convergence.pose_std,
             self.temperature,
+            self.config.estimate_yaw,
         );
         estimate.fit = self.fit(&estimate);
         estimate.settled = estimate.converged;
@@ -186,10 +202,10 @@ impl Belief {
         )
     }
 
-    /// Iterates until the estimate converges or `max_iterations` pass; `progress` sees each
-    /// iteration's statistics. Returns the final estimate.
+    /// Iterates until the estimate converges or `max_iterations` pass, then takes graph moves
+    /// from the MAP while one explains the image better ([`super::refine`]), iterating again
+    /// after each; `progress` sees each iteration's statistics. Returns the final estimate.
     pub fn run(&mut self, mut progress: impl FnMut(&IterationStats)) -> Estimate {
-        let mut done = 0;
         // Sampled graphs need iterations to explore before a converged cloud means anything.
         let least = if self.sampled {
             MCMC_MIN_ITERATIONS.min(self.config.max_iterations)
@@ -205,12 +221,89 @@ impl Belief {
             least
         };
         self.pending = 0;
+        self.settle(least, &mut progress);
+        for _ in 0..MAX_MOVES {
+            let Some(better) = self.take_move() else {
+                break;
+            };
+            self.settle(AFTER_MOVE, &mut progress);
+            if !better {
+                break;
+            }
+        }
+        self.estimate()
+    }
+
+    /// Iterates at least `least` times, then until converged or `max_iterations` pass.
+    fn settle(&mut self, least: usize, progress: &mut impl FnMut(&IterationStats)) {
+        let mut done = 0;
         while done < self.config.max_iterations && (done < least || !self.is_converged()) {
             let stats = self.iterate();
             progress(&stats);
             done += 1;
         }
-        self.estimate()
+    }
+
+    /// Searches the MAP graph's neighbours from its best particle; those as good as it or
+    /// better enter the belief (or, when alive already, get the search's particles). `None`
+    /// when none did, else whether one beat the MAP.
+    fn take_move(&mut self) -> Option<bool> {
+        let (from, best) = self.best_particle()?;
+        let objects = &self.model.objects;
+        let key = from.class_key(objects);
+        if self.searched.contains(&key) {
+            return None;
+        }
+        self.searched.push(key);
+        let mut classes: Vec<ClassKey> = Vec::new();
+        let candidates: Vec<Structure> = neighbours(&from, objects, &database_of(&self.model))
+            .into_iter()
+            .filter(|s| {
+                let class = s.class_key(objects);
+                let fresh = !classes.contains(&class);
+                classes.push(class);
+                fresh
+            })
+            .collect();
+        let search = Search {
+            model: &self.model,
+            likelihood: &self.likelihood,
+            points: &self.points,
+            config: &self.config,
+        };
+        let seed = self.rng.random();
+        let margin = MOVE_MARGIN * self.temperature;
+        let found = search.good_moves(&from, &best, candidates, margin, seed);
+        if found.is_empty() {
+            return None;
+        }
+        let better = found
+            .first()
+            .is_some_and(|(_, particles)| particles[0].log_likelihood > best.log_likelihood);
+        for (structure, particles) in found {
+            let class = structure.class_key(&self.model.objects);
+            match self.graphs.iter_mut().find(|g| g.class == class) {
+                Some(graph) => {
+                    let keep = graph.particles.len().saturating_sub(particles.len());
+                    graph
+                        .particles
+                        .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+                    graph.particles.truncate(keep);
+                    graph.particles.extend(particles);
+                }
+                None => self.graphs.push(GraphBelief {
+                    structure,
+                    class,
+                    particles,
+                    log_evidence: f64::NEG_INFINITY,
+                }),
+            }
+        }
+        self.measure();
+        self.converged = None;
+        // Entrants as good as the MAP are weighed once; only a better one moves the MAP and
+        // earns a search from there.
+        Some(better)
     }
 
     /// One iteration: resample, diffuse, measure; graphs re-weighed; MCMC proposals when
@@ -336,6 +429,7 @@ impl Belief {
         self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
         self.iteration = 1;
         self.pending = AFTER_OBSERVATION;
+        self.searched.clear();
         let start = Instant::now();
         self.measure();
         // The world may have changed in ways no action predicts (a failed grasp, an object
@@ -352,6 +446,7 @@ impl Belief {
     /// nothing where the estimate put an object).
     pub fn restart(&mut self) {
         self.converged = None;
+        self.searched.clear();
         self.reseed(0.0, self.config.particles_per_graph);
         self.iteration = 1;
         self.pending = AFTER_OBSERVATION;
@@ -489,21 +584,12 @@ impl Belief {
 
     /// Renders and scores every particle (in parallel), then each graph's evidence.
     fn measure(&mut self) {
-        let (model, likelihood) = (&self.model, &self.likelihood);
         for graph in &mut self.graphs {
-            let structure = &graph.structure;
-            graph.particles.par_iter_mut().for_each_init(
-                || (model.renderer.workspace(), Vec::new(), Vec::new()),
-                |(workspace, world, placements), particle: &mut Particle| {
-                    model.world_poses(structure, &particle.poses, world);
-                    if !model.admissible(world) {
-                        particle.log_likelihood = f64::NEG_INFINITY;
-                        return;
-                    }
-                    model.placements(world, placements);
-                    model.renderer.render(placements, workspace);
-                    particle.log_likelihood = likelihood.score(workspace);
-                },
+            score_particles(
+                &self.model,
+                &self.likelihood,
+                &graph.structure,
+                &mut graph.particles,
             );
             graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
         }

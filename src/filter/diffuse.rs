@@ -13,7 +13,8 @@ pub fn sigma(start: f64, decay: f64, floor: f64, iteration: usize) -> f64 {
 }
 
 /// Moves every object of a particle by N(0, σ²) in x and y (and yaw by N(0, (σ/5 cm)²) rad
-/// when estimated), keeping the move only if the sample stays valid.
+/// when estimated and the object's geometry has a yaw to estimate — a can's has none),
+/// keeping the move only if the sample stays valid.
 pub fn diffuse(
     particle: &mut Particle,
     structure: &Structure,
@@ -33,7 +34,7 @@ pub fn diffuse(
         let pose = &mut particle.poses[i];
         pose.x += step.sample(rng);
         pose.y += step.sample(rng);
-        if estimate_yaw {
+        if estimate_yaw && model.geometries[i].yaw_period().is_some() {
             pose.yaw += step.sample(rng) / 0.05;
         }
         model.clamp(i, structure.parents[i], pose);

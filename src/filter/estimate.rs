@@ -41,6 +41,9 @@ pub struct ObjectEstimate {
     pub covariance: [f64; 3],
     /// √(var x + var y), metres.
     pub spread: f64,
+    /// The circular standard deviation of its yaw over the same particles, radians, with a
+    /// floor of 0.01 rad; `None` where yaw is not estimated (turned off, or a round object).
+    pub yaw_spread: Option<f64>,
 }
 
 impl ObjectEstimate {
@@ -59,6 +62,9 @@ impl ObjectEstimate {
 
 /// The variance floor per axis, m²: what diffusion's 1 mm steps and the renderer's pixels leave.
 const VARIANCE_FLOOR: f64 = 0.0015 * 0.0015;
+
+/// The yaw spread's floor, radians: what diffusion's smallest steps (0.02 rad) leave unresolved.
+const YAW_FLOOR: f64 = 0.01;
 
 /// The filter's answer.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -79,6 +85,12 @@ pub struct Estimate {
     /// Whether the convergence test holds (the MAP class probable, every spread small, and the
     /// fit good).
     pub converged: bool,
+    /// What the estimate shows of itself, once calibrated ([`super::calibration`]); `None`
+    /// while the posterior is the search's own (a running belief's).
+    pub verdict: Option<super::calibration::Verdict>,
+    /// The probability that the scene is none of the graphs listed in `posterior` (0 before
+    /// calibration).
+    pub unlisted: f64,
 }
 
 impl Estimate {
@@ -148,6 +160,7 @@ pub fn estimate(
     map_mass: f64,
     pose_std: f64,
     temperature: f64,
+    estimate_yaw: bool,
 ) -> Estimate {
     let masses = graph_masses(graphs, temperature);
     let mut posterior: Vec<(usize, GraphPosterior)> = graphs
@@ -195,6 +208,13 @@ pub fn estimate(
     let mut world_mean = vec![[0.0f64; 3]; n];
     let mut cloud = vec![[0.0f64; 2]; n];
     let mut square = vec![[0.0f64; 3]; n];
+    // Yaw is an angle modulo the geometry's symmetry: averaged as a unit vector of yaw turned
+    // to a full circle per period, for the mean (weighted) and the spread (the likelier half).
+    let periods: Vec<Option<f64>> = (0..n)
+        .map(|i| model.geometries[i].yaw_period().filter(|_| estimate_yaw))
+        .collect();
+    let mut yaw_mean = vec![nalgebra::Vector2::<f64>::zeros(); n];
+    let mut yaw_cloud = vec![nalgebra::Vector2::<f64>::zeros(); n];
     let mut world = Vec::new();
     for (particle, w) in map.particles.iter().zip(&weights) {
         let share = if particle.log_likelihood >= cut {
@@ -206,7 +226,12 @@ pub fn estimate(
         for i in 0..n {
             mean[i].x += w * particle.poses[i].x;
             mean[i].y += w * particle.poses[i].y;
-            mean[i].yaw += w * particle.poses[i].yaw;
+            if let Some(period) = periods[i] {
+                let turn = particle.poses[i].yaw * std::f64::consts::TAU / period;
+                let unit = nalgebra::Vector2::new(turn.cos(), turn.sin());
+                yaw_mean[i] += *w * unit;
+                yaw_cloud[i] += share * unit;
+            }
             if let Some(pose) = world[i] {
                 let t = pose.translation.vector;
                 world_mean[i][0] += w * t.x;
@@ -235,14 +260,22 @@ pub fn estimate(
                 Parent::In(p) => (Some(model.objects[p].name.clone()), Some(Relation::In)),
                 Parent::Held(r) => (Some(model.robots[r].clone()), Some(Relation::Has)),
             };
+            let mut pose = mean[i];
+            let yaw_spread = periods[i].map(|period| {
+                let back = period / std::f64::consts::TAU;
+                pose.yaw = yaw_mean[i].y.atan2(yaw_mean[i].x) * back;
+                let length = yaw_cloud[i].norm().clamp(1e-12, 1.0);
+                ((-2.0 * length.ln()).sqrt() * back).max(YAW_FLOOR)
+            });
             ObjectEstimate {
                 name: model.objects[i].name.clone(),
                 parent,
                 relation,
-                pose: mean[i],
+                pose,
                 world: world_mean[i],
                 covariance,
                 spread: (covariance[0] + covariance[2]).sqrt(),
+                yaw_spread,
             }
         })
         .collect();
@@ -261,5 +294,7 @@ pub fn estimate(
         fit: Fit::unknown(),
         settled: probability >= map_mass && spread <= pose_std,
         converged: probability >= map_mass && spread <= pose_std,
+        verdict: None,
+        unlisted: 0.0,
     }
 }

@@ -485,6 +485,7 @@ impl FactoredBelief {
                 world: [0.0; 3],
                 covariance: [0.0; 3],
                 spread: 0.0,
+                yaw_spread: None,
             })
             .collect();
         for (i, object) in self.model.objects.iter().enumerate() {
@@ -600,6 +601,8 @@ impl FactoredBelief {
             fit: Fit::unknown(),
             settled: false,
             converged: false,
+            verdict: None,
+            unlisted: 0.0,
         };
         estimate.fit = Fit::of_estimate(
             &self.model,
@@ -610,6 +613,7 @@ impl FactoredBelief {
         estimate.settled =
             converged && estimate.map_probability() >= self.config.convergence.map_mass;
         estimate.converged = estimate.settled && estimate.fit.good;
+        super::calibration::calibrate(&mut estimate);
         estimate
     }
 }

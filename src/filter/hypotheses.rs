@@ -412,89 +412,93 @@ pub fn flat(objects: &[KnownObject], robots: &[String]) -> Structure {
     }
 }
 
-/// One MCMC move from `structure`: move an object (with what rests on it) to another parent,
-/// swap two objects of different geometry, or add or remove an optional object. Retries until
-/// the result is plausible; `None` when 100 tries found nothing.
+/// Every structure one move from `structure`: an object (with what rests on it) moved to the
+/// table or onto or into another object, two objects of different geometry swapped (a stack's
+/// order turned over), an optional object added or removed. Only plausible ones, each once.
+pub fn neighbours(
+    structure: &Structure,
+    objects: &[KnownObject],
+    database: &GeometryDb,
+) -> Vec<Structure> {
+    let n = objects.len();
+    let free: Vec<usize> = (0..n).filter(|i| objects[*i].held_by.is_none()).collect();
+    let mut found: Vec<Structure> = Vec::new();
+    let mut offer = |next: Structure| {
+        if next != *structure && !found.contains(&next) && next.is_plausible(objects, database) {
+            found.push(next);
+        }
+    };
+    for &i in &free {
+        if structure.parents[i] == Parent::Absent {
+            continue;
+        }
+        let mut targets = vec![Parent::Table];
+        for &j in free.iter().filter(|j| **j != i) {
+            let container = database
+                .get(&objects[j].geometry)
+                .is_some_and(|g| g.is_container());
+            targets.push(if container {
+                Parent::In(j)
+            } else {
+                Parent::On(j)
+            });
+        }
+        for target in targets {
+            let mut next = structure.clone();
+            next.parents[i] = target;
+            offer(next);
+        }
+    }
+    for (k, &a) in free.iter().enumerate() {
+        for &b in &free[k + 1..] {
+            if objects[a].geometry != objects[b].geometry {
+                offer(swapped(structure, a, b));
+            }
+        }
+    }
+    for &i in free.iter().filter(|i| objects[**i].optional) {
+        let mut next = structure.clone();
+        if next.parents[i] == Parent::Absent {
+            next.parents[i] = Parent::Table;
+        } else {
+            // What rested on it falls to the table.
+            for c in next.children(i).collect::<Vec<_>>() {
+                next.parents[c] = Parent::Table;
+            }
+            next.parents[i] = Parent::Absent;
+        }
+        offer(next);
+    }
+    found
+}
+
+/// `structure` with objects `a` and `b` trading places in the tree.
+fn swapped(structure: &Structure, a: usize, b: usize) -> Structure {
+    let swap = |p: Parent| match p {
+        Parent::On(x) if x == a => Parent::On(b),
+        Parent::On(x) if x == b => Parent::On(a),
+        Parent::In(x) if x == a => Parent::In(b),
+        Parent::In(x) if x == b => Parent::In(a),
+        other => other,
+    };
+    let mut next = structure.clone();
+    next.parents.swap(a, b);
+    for parent in &mut next.parents {
+        *parent = swap(*parent);
+    }
+    next
+}
+
+/// One MCMC move from `structure`: one of its [`neighbours`], drawn uniformly; `None` when it
+/// has none.
 pub fn propose(
     structure: &Structure,
     objects: &[KnownObject],
     database: &GeometryDb,
     rng: &mut impl Rng,
 ) -> Option<Structure> {
-    let n = objects.len();
-    let free: Vec<usize> = (0..n).filter(|i| objects[*i].held_by.is_none()).collect();
-    if free.is_empty() {
-        return None;
-    }
-    for _ in 0..100 {
-        let mut next = structure.clone();
-        match rng.random_range(0..3) {
-            0 => {
-                let i = free[rng.random_range(0..free.len())];
-                if next.parents[i] == Parent::Absent {
-                    continue;
-                }
-                let j = free[rng.random_range(0..free.len())];
-                next.parents[i] = if j == i {
-                    Parent::Table
-                } else {
-                    let container = database
-                        .get(&objects[j].geometry)
-                        .is_some_and(|g| g.is_container());
-                    if container {
-                        Parent::In(j)
-                    } else {
-                        Parent::On(j)
-                    }
-                };
-            }
-            1 => {
-                let (a, b) = (
-                    free[rng.random_range(0..free.len())],
-                    free[rng.random_range(0..free.len())],
-                );
-                if objects[a].geometry == objects[b].geometry {
-                    continue;
-                }
-                // Swap the two objects' places in the tree.
-                let swap = |p: Parent| match p {
-                    Parent::On(x) if x == a => Parent::On(b),
-                    Parent::On(x) if x == b => Parent::On(a),
-                    Parent::In(x) if x == a => Parent::In(b),
-                    Parent::In(x) if x == b => Parent::In(a),
-                    other => other,
-                };
-                next.parents.swap(a, b);
-                for parent in &mut next.parents {
-                    *parent = swap(*parent);
-                }
-            }
-            _ => {
-                let optional: Vec<usize> = free
-                    .iter()
-                    .copied()
-                    .filter(|i| objects[*i].optional)
-                    .collect();
-                if optional.is_empty() {
-                    continue;
-                }
-                let i = optional[rng.random_range(0..optional.len())];
-                if next.parents[i] == Parent::Absent {
-                    next.parents[i] = Parent::Table;
-                } else {
-                    // What rested on it falls to the table.
-                    for c in next.children(i).collect::<Vec<_>>() {
-                        next.parents[c] = Parent::Table;
-                    }
-                    next.parents[i] = Parent::Absent;
-                }
-            }
-        }
-        if next != *structure && next.is_plausible(objects, database) {
-            return Some(next);
-        }
-    }
-    None
+    let mut options = neighbours(structure, objects, database);
+    (!options.is_empty()).then(|| options.swap_remove(rng.random_range(0..options.len())))
 }
 
 #[cfg(test)]

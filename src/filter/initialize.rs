@@ -2,7 +2,7 @@
 //! from the observed points above the table.
 
 use super::hypotheses::{Parent, Structure};
-use super::model::{rotated_half, Initialization, Model};
+use super::model::{Initialization, Model};
 use super::Particle;
 use crate::scene::Pose2;
 use crate::sensor::DepthImage;
@@ -46,6 +46,54 @@ impl ObservedPoints {
             Some(observed) => (observed as f64) < depth + 0.015,
             None => true,
         }
+    }
+
+    /// The yaw (world frame, modulo `period`) of the top seen around `point`: the orientation
+    /// of the smallest rectangle bounding the readings within `reach` of it at its height
+    /// (±8 mm), chosen among 18 turns of a quarter turn and, for an oblong footprint, the half
+    /// turn whose long side agrees with `half`'s. `None` with fewer than 6 readings there.
+    fn yaw_around(
+        &self,
+        point: &Point3<f64>,
+        reach: f64,
+        half: nalgebra::Vector2<f64>,
+        period: f64,
+    ) -> Option<f64> {
+        const TURNS: usize = 18;
+        let near: Vec<nalgebra::Vector2<f64>> = self
+            .points
+            .iter()
+            .filter(|p| (p.z - point.z).abs() < 0.008 && (p.xy() - point.xy()).norm() < reach)
+            .map(|p| p.xy() - point.xy())
+            .collect();
+        if near.len() < 6 {
+            return None;
+        }
+        let extents = |angle: f64| {
+            let (s, c) = angle.sin_cos();
+            let (mut low, mut high) = (
+                nalgebra::Vector2::repeat(f64::INFINITY),
+                nalgebra::Vector2::repeat(f64::NEG_INFINITY),
+            );
+            for q in &near {
+                let local = nalgebra::Vector2::new(c * q.x + s * q.y, -s * q.x + c * q.y);
+                low = low.inf(&local);
+                high = high.sup(&local);
+            }
+            high - low
+        };
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let (angle, size) = (0..TURNS)
+            .map(|k| {
+                let angle = k as f64 * quarter / TURNS as f64;
+                (angle, extents(angle))
+            })
+            .min_by(|a, b| (a.1.x * a.1.y).total_cmp(&(b.1.x * b.1.y)))?;
+        let oblong = (half.x - half.y).abs() > 0.1 * half.x.max(half.y);
+        // The rectangle's sides along `angle`: its long side must lie along the footprint's.
+        let turned = oblong && (size.x >= size.y) != (half.x >= half.y);
+        let yaw = if turned { angle + quarter } else { angle };
+        Some(yaw.rem_euclid(period))
     }
 
     /// How many there are.
@@ -186,20 +234,17 @@ fn sample_pose<R: Rng>(
     let Some(surface) = model.support(parent) else {
         return Pose2::default();
     };
-    let yaw = if estimate_yaw {
-        rng.random_range(-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2)
-    } else {
-        0.0
-    };
+    let period = model.geometries[i].yaw_period().filter(|_| estimate_yaw);
+    let yaw = period.map_or(0.0, |period| rng.random_range(-period / 2.0..period / 2.0));
     let mut pose = Pose2::new(0.0, 0.0, yaw);
     // The parent's support frame, for the data-driven start's conversion into it.
     let mut world = Vec::new();
     model.world_poses(structure, poses, &mut world);
     let frame = model.support_frame(parent, &world);
     let half = match parent {
-        Parent::Table | Parent::In(_) => (surface.area.half
-            - rotated_half(&model.geometries[i].footprint, yaw))
-        .map(|h| h.max(0.0)),
+        Parent::Table | Parent::In(_) => {
+            (surface.area.half - model.geometries[i].outline.rotated_half(yaw)).map(|h| h.max(0.0))
+        }
         _ => surface.area.half,
     };
     let uniform = |rng: &mut R, pose: &mut Pose2| {
@@ -232,8 +277,24 @@ fn sample_pose<R: Rng>(
             };
             let found = std::iter::once(first)
                 .chain(0..tops.len())
-                .find_map(|k| points.near_height(base_z + tops[k], 0.008, rng));
-            let half = rotated_half(&model.geometries[i].footprint, yaw);
+                .find_map(|k| Some((k, points.near_height(base_z + tops[k], 0.008, rng)?)));
+            if let (Some(period), Some((0, point))) = (period, found) {
+                // The object's own top is seen: its outline there says its yaw, in half the
+                // draws (the others keep the uniform yaw, for tops the readings mislead on).
+                let footprint = model.geometries[i].footprint.half;
+                let seen = rng
+                    .random_bool(0.5)
+                    .then(|| points.yaw_around(&point, 2.0 * footprint.norm(), footprint, period))
+                    .flatten();
+                if let Some(world_yaw) = seen {
+                    let parent_yaw = frame.rotation.euler_angles().2;
+                    let noise: f64 = rng.random_range(-0.05..0.05);
+                    pose.yaw = (world_yaw - parent_yaw + noise + period / 2.0).rem_euclid(period)
+                        - period / 2.0;
+                }
+            }
+            let found = found.map(|(_, point)| point);
+            let half = model.geometries[i].outline.rotated_half(pose.yaw);
             match found {
                 Some(point) => {
                     // The reading is somewhere on the object's top (or over it): its centre is

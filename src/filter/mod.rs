@@ -8,11 +8,13 @@
 //! tempered by effective independent pixels), [`resample`] (systematic within a graph,
 //! particles shared across graphs by posterior with a floor), [`estimate`] (posterior over graph
 //! classes, MAP graph and poses, convergence), [`fit`] (how much of the image the MAP explains,
-//! and where it does not). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
+//! and where it does not), [`refine`] (graph moves from the MAP once settled, at every scene
+//! size). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
 //! the image into [`groups`] of objects that can interact, runs a `Belief` per group and
 //! combines them as a product (`docs/filter.md` says when that is exact).
 
 mod belief;
+pub mod calibration;
 pub mod diffuse;
 pub mod estimate;
 pub mod factored;
@@ -23,9 +25,11 @@ pub mod initialize;
 pub mod likelihood;
 mod model;
 pub mod predict;
+pub mod refine;
 pub mod resample;
 
 pub use belief::{Belief, IterationStats};
+pub use calibration::Verdict;
 pub use estimate::{Estimate, GraphPosterior, ObjectEstimate};
 pub use factored::{FactoredBelief, Slot};
 pub use fit::{Fit, Residual};

@@ -62,7 +62,8 @@ pub struct FilterConfig {
     /// independent pixel's evidence, from the autocorrelation of the best hypothesis's residual
     /// ([`super::Likelihood::correlation_factor`]); `Some(t)` fixes it.
     pub temperature: Option<f64>,
-    /// Whether yaw is estimated (else objects keep yaw 0, as in the paper).
+    /// Whether yaw is estimated (the default) for every object whose geometry changes with it
+    /// ([`crate::geometry::Geometry::yaw_period`]); `false` keeps every yaw 0, as in the paper.
     pub estimate_yaw: bool,
     /// Past this many labelled graphs, graphs are sampled by MCMC instead of enumerated.
     pub enumeration_budget: usize,
@@ -93,7 +94,7 @@ impl Default for FilterConfig {
             injection: 0.25,
             injection_decay: 0.7,
             temperature: None,
-            estimate_yaw: false,
+            estimate_yaw: true,
             enumeration_budget: 20_000,
             sampled_graphs: 32,
             convergence: Convergence {
@@ -250,10 +251,7 @@ impl Model {
     /// The surface object `i`'s children rest on for a parent link, in the parent's frame.
     pub fn support(&self, parent: Parent) -> Option<SupportSurface> {
         match parent {
-            Parent::Table => Some(SupportSurface {
-                area: self.table,
-                z: 0.0,
-            }),
+            Parent::Table => Some(SupportSurface::rect(self.table, 0.0)),
             Parent::On(p) => self.geometries[p].top,
             Parent::In(p) => self.geometries[p].cavity,
             _ => None,
@@ -377,7 +375,7 @@ impl Model {
         };
         let margin = match parent {
             Parent::On(_) => Vector2::zeros(),
-            _ => rotated_half(&self.geometries[i].footprint, pose.yaw),
+            _ => self.geometries[i].outline.rotated_half(pose.yaw),
         };
         // Support-frame coordinates are centred on the surface.
         let half = (surface.area.half - margin).map(|h| h.max(0.0));
@@ -399,11 +397,4 @@ fn parent_world(parent: Parent, world: &[Option<Isometry3<f64>>]) -> Option<Isom
         Parent::On(p) | Parent::In(p) => world[p],
         _ => None,
     }
-}
-
-/// Half the extents of a footprint turned by `yaw`, axis-aligned.
-pub fn rotated_half(footprint: &Rect2, yaw: f64) -> Vector2<f64> {
-    let (s, c) = yaw.sin_cos();
-    let h = footprint.half;
-    Vector2::new(h.x * c.abs() + h.y * s.abs(), h.x * s.abs() + h.y * c.abs())
 }

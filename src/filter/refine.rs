@@ -1,0 +1,162 @@
+//! Graph moves from the MAP: a local search over scene graphs that every belief runs once it
+//! has settled, at every scene size.
+//!
+//! A belief over many graphs spends its particles thinly: the true graph's cloud may not have
+//! found all its objects before a wrong graph, whose cloud did, outscores it and the true one is
+//! pruned. Most such misses are one move from the truth (an object parked on a stack or in a
+//! container while its real pixels on the table go unexplained; a stack's order turned
+//! over). So once settled, each graph one move away ([`hypotheses::neighbours`]) starts from
+//! the MAP's best particle — the objects the move leaves in place keep their poses, the moved
+//! ones are drawn afresh from the observed points (where the image shows them) — and runs a
+//! short local search of its own. Neighbours whose best particle beats the MAP's best, or
+//! comes within a few tempered log-units of it (the image cannot tell them apart), enter the
+//! belief, to be weighed against it by evidence like any graph.
+//!
+//! [`hypotheses::neighbours`]: super::hypotheses::neighbours
+
+use super::hypotheses::Structure;
+use super::initialize::{redraw_object, ObservedPoints};
+use super::likelihood::Likelihood;
+use super::model::{FilterConfig, Model};
+use super::{diffuse, Particle};
+use rand::rngs::ChaCha8Rng;
+use rand::SeedableRng;
+use rayon::prelude::*;
+
+/// Neighbours entering the belief at most per search.
+const ENTRANTS: usize = 3;
+
+/// Particles each neighbour's local search holds.
+const PARTICLES: usize = 24;
+
+/// Diffusion steps of a local search (metres): coarse to fine, one round each.
+const STEPS: [f64; 4] = [0.006, 0.004, 0.002, 0.001];
+
+/// Renders and scores particles of `structure` against the observation (in parallel); a sample
+/// that is not admissible scores −∞.
+pub fn score_particles(
+    model: &Model,
+    likelihood: &Likelihood,
+    structure: &Structure,
+    particles: &mut [Particle],
+) {
+    particles.par_iter_mut().for_each_init(
+        || (model.renderer.workspace(), Vec::new(), Vec::new()),
+        |(workspace, world, placements), particle: &mut Particle| {
+            model.world_poses(structure, &particle.poses, world);
+            if !model.admissible(world) {
+                particle.log_likelihood = f64::NEG_INFINITY;
+                return;
+            }
+            model.placements(world, placements);
+            model.renderer.render(placements, workspace);
+            particle.log_likelihood = likelihood.score(workspace);
+        },
+    );
+}
+
+/// What the local search needs of a belief.
+pub struct Search<'a> {
+    /// The fixed world.
+    pub model: &'a Model,
+    /// The measurement.
+    pub likelihood: &'a Likelihood,
+    /// The observed points the moved objects are drawn from.
+    pub points: &'a ObservedPoints,
+    /// The filter's settings (initialization, yaw).
+    pub config: &'a FilterConfig,
+}
+
+impl Search<'_> {
+    /// The candidates whose local search's best particle comes within `margin` log-units of
+    /// `best` — the MAP graph `from`'s best particle — or beats it, best first, at most
+    /// [`ENTRANTS`], each with its particles (most likely first). A neighbour as good as the
+    /// MAP enters too: the image cannot tell them apart (a block on one of two stacks hidden
+    /// behind a box), and the posterior must say so.
+    pub fn good_moves(
+        &self,
+        from: &Structure,
+        best: &Particle,
+        candidates: Vec<Structure>,
+        margin: f64,
+        seed: u64,
+    ) -> Vec<(Structure, Vec<Particle>)> {
+        let mut found: Vec<(Structure, Vec<Particle>)> = candidates
+            .into_par_iter()
+            .enumerate()
+            .map(|(k, candidate)| {
+                let particles = self.local_search(from, best, &candidate, seed ^ (k as u64 + 1));
+                (candidate, particles)
+            })
+            .filter(|(_, particles)| {
+                particles
+                    .first()
+                    .is_some_and(|p| p.log_likelihood > best.log_likelihood - margin)
+            })
+            .collect();
+        found.sort_by(|a, b| b.1[0].log_likelihood.total_cmp(&a.1[0].log_likelihood));
+        found.truncate(ENTRANTS);
+        found
+    }
+
+    /// A short search of `candidate`'s poses from `best` (a particle of `from`): the objects
+    /// whose parent changed drawn afresh, then rounds of keeping the better half and diffusing.
+    fn local_search(
+        &self,
+        from: &Structure,
+        best: &Particle,
+        candidate: &Structure,
+        seed: u64,
+    ) -> Vec<Particle> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let moved: Vec<usize> = candidate
+            .order()
+            .into_iter()
+            .filter(|i| candidate.parents[*i] != from.parents[*i])
+            .filter(|i| self.model.support(candidate.parents[*i]).is_some())
+            .collect();
+        let mut particles: Vec<Particle> = (0..PARTICLES)
+            .map(|_| {
+                let mut particle = best.clone();
+                for &i in &moved {
+                    redraw_object(
+                        &mut particle,
+                        candidate,
+                        self.model,
+                        i,
+                        self.config.initialization,
+                        self.config.estimate_yaw,
+                        self.points,
+                        &mut rng,
+                    );
+                }
+                particle
+            })
+            .collect();
+        score_particles(self.model, self.likelihood, candidate, &mut particles);
+        for sigma in STEPS {
+            particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+            let half = PARTICLES / 2;
+            for k in half..PARTICLES {
+                let mut copy = particles[k - half].clone();
+                diffuse::diffuse(
+                    &mut copy,
+                    candidate,
+                    self.model,
+                    sigma,
+                    self.config.estimate_yaw,
+                    &mut rng,
+                );
+                particles[k] = copy;
+            }
+            score_particles(
+                self.model,
+                self.likelihood,
+                candidate,
+                &mut particles[half..],
+            );
+        }
+        particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+        particles
+    }
+}
