@@ -1,14 +1,14 @@
 //! `apf plan [DOMAIN] PROBLEM`: ground, search, print an IPC plan (stdout) and statistics
 //! (stderr).
 
-use super::exit;
+use super::error::{code, CliError, CliResult};
 use super::input::load_task;
 use super::output::{errln, out};
 use apf::atomic_write::write_atomic;
 use apf_pddl::deadline::{Clock, Deadline};
 use apf_pddl::heuristics::HeuristicKind;
 use apf_pddl::plan::write_plan;
-use apf_pddl::planner::{solve_with, Options, PlannerError};
+use apf_pddl::planner::{solve_with, Alias, Options, PlannerError};
 use apf_pddl::search::{Limits, Outcome, Progress, SearchKind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -21,10 +21,14 @@ pub struct Request {
     /// `domain_PROBLEM`, ...).
     #[arg(num_args = 1..=2, required = true, value_name = "[DOMAIN] PROBLEM")]
     pub files: Vec<PathBuf>,
+    /// A whole configuration, as Fast Downward's `--alias`: lama-first. Overrides --search,
+    /// --heuristic and --weight.
+    #[arg(long)]
+    pub alias: Option<Alias>,
     /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
     #[arg(long, default_value = "astar")]
     pub search: SearchKind,
-    /// Heuristic: lmcut, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
+    /// Heuristic: lmcut, lmcount, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
     /// with conditional effects].
     #[arg(long)]
     pub heuristic: Option<HeuristicKind>,
@@ -52,7 +56,7 @@ pub struct Request {
 
 /// Runs the subcommand; returns the exit code (Fast Downward's: 0, 11, 12, 22, 23; 31 bad input;
 /// 34 unsupported).
-pub fn run(request: &Request) -> u8 {
+pub fn run(request: &Request) -> CliResult {
     let start = Instant::now();
     if let Some(mib) = request.memory_limit {
         super::memory::set_limit(mib);
@@ -69,23 +73,20 @@ pub fn run(request: &Request) -> u8 {
     );
     let (domain_path, problem_path) = match request.files.as_slice() {
         [domain, problem] => (domain.clone(), problem.clone()),
-        [problem] => match find_domain(problem) {
-            Some(domain) => (domain, problem.clone()),
-            None => {
-                errln!(
-                    "error: no domain given, and no domain file beside {} (domain.pddl, ...)",
+        [problem] => {
+            let domain = find_domain(problem).ok_or_else(|| {
+                CliError::Usage(format!(
+                    "no domain given, and no domain file beside {} (domain.pddl, ...)",
                     problem.display()
-                );
-                return exit::USAGE;
-            }
-        },
-        _ => return exit::USAGE,
+                ))
+            })?;
+            (domain, problem.clone())
+        }
+        _ => return Err(CliError::Usage("give [DOMAIN] PROBLEM".into())),
     };
-    let (domain, problem) = match load_task(&domain_path, &problem_path) {
-        Ok(task) => task,
-        Err(code) => return code,
-    };
+    let (domain, problem) = load_task(&domain_path, &problem_path)?;
     let options = Options {
+        alias: request.alias,
         search: request.search,
         heuristic: request.heuristic,
         weight: request.weight,
@@ -112,17 +113,11 @@ pub fn run(request: &Request) -> u8 {
     };
     let planned = solve_with(&domain, &problem, &options, &mut limits);
     drop(watchdog);
-    let solution = match planned {
-        Ok(solution) => solution,
-        Err(error) => {
-            errln!("error: {error}");
-            return match error {
-                PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
-                | PlannerError::Heuristic(_) => exit::UNSUPPORTED,
-                PlannerError::Ground(_) => exit::INPUT_ERROR,
-            };
-        }
-    };
+    let solution = planned.map_err(|error| match error {
+        PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
+        | PlannerError::Heuristic(_) => CliError::Unsupported(error.to_string()),
+        PlannerError::Ground(_) => CliError::Input(error.to_string()),
+    })?;
     let statistics = &solution.statistics;
     errln!(
         "grounding: {} facts, {} operators ({} schemas, {} reachable atoms) in {:.3} s",
@@ -132,7 +127,10 @@ pub fn run(request: &Request) -> u8 {
         solution.ground.reachable_atoms,
         solution.grounding_time
     );
-    errln!("search: {} with {}", request.search, solution.heuristic);
+    match request.alias {
+        Some(alias) => errln!("search: {alias}"),
+        None => errln!("search: {} with {}", request.search, solution.heuristic),
+    }
     errln!(
         "expanded {}, generated {}, evaluated {}, reopened {}, dead ends {}, states {}",
         statistics.expanded,
@@ -161,10 +159,12 @@ pub fn run(request: &Request) -> u8 {
                 solution.cost
             );
             if let Some(path) = &request.plan_file {
-                if let Err(error) = write_atomic(path, text.as_bytes()) {
-                    errln!("error: {}: cannot write the plan: {error}", path.display());
-                    return exit::OUTPUT_ERROR;
-                }
+                write_atomic(path, text.as_bytes()).map_err(|error| {
+                    CliError::Output(format!(
+                        "{}: cannot write the plan: {error}",
+                        path.display()
+                    ))
+                })?;
             }
         }
         Outcome::Unsolvable => errln!("no plan exists: the reachable state space was exhausted"),
@@ -173,12 +173,9 @@ pub fn run(request: &Request) -> u8 {
         Outcome::OutOfMemory => errln!("memory limit reached"),
     }
     if let Some(path) = &request.stats_json {
-        if let Err(message) = write_stats(path, request, &solution, start) {
-            errln!("error: {message}");
-            return exit::OUTPUT_ERROR;
-        }
+        write_stats(path, request, &solution, start)?;
     }
-    outcome.exit_code()
+    code(outcome.exit_code())
 }
 
 fn write_stats(
@@ -186,9 +183,9 @@ fn write_stats(
     request: &Request,
     solution: &apf_pddl::planner::Solution,
     start: Instant,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let stats = serde_json::json!({
-        "search": request.search.name(),
+        "search": request.alias.map_or(request.search.name(), Alias::name),
         "heuristic": solution.heuristic.name(),
         "outcome": solution.outcome,
         "exit_code": solution.outcome.exit_code(),
@@ -202,9 +199,9 @@ fn write_stats(
         "search_statistics": solution.statistics,
         "total_time": start.elapsed().as_secs_f64(),
     });
-    let text = serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&stats).map_err(CliError::output)?;
     write_atomic(path, (text + "\n").as_bytes())
-        .map_err(|error| format!("{}: cannot write: {error}", path.display()))
+        .map_err(|error| CliError::Output(format!("{}: cannot write: {error}", path.display())))
 }
 
 /// The domain file Fast Downward's driver pairs with `problem`, in its order of preference.
