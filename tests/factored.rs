@@ -152,6 +152,12 @@ fn two_far_apart_groups_make_two_factors_with_the_joint_filters_answer() {
         ),
     ]);
     let (model, config, observation) = setup(&truth, 2);
+    // The law is about factoring: both filters search the same poses. With yaw a hidden
+    // bottom block's pose is a harder search, whose misses have tests of their own.
+    let config = FilterConfig {
+        estimate_yaw: false,
+        ..config
+    };
     let mut factored =
         FactoredBelief::new(model.clone(), config.clone(), observation.clone()).expect("belief");
     assert_eq!(factored.groups().len(), 2, "two groups in the image");

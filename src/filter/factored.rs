@@ -60,6 +60,8 @@ pub struct FactoredBelief {
     model: Model,
     config: FilterConfig,
     observation: DepthImage,
+    /// The likelihood of the whole image (for the spreads of the combined estimate).
+    whole: Likelihood,
     groups: Vec<Group>,
     regions: Vec<Arc<Vec<bool>>>,
     assignment: Vec<Slot>,
@@ -111,6 +113,7 @@ impl FactoredBelief {
             model,
             config,
             observation,
+            whole,
             groups,
             regions,
             assignment,
@@ -614,6 +617,12 @@ impl FactoredBelief {
             converged && estimate.map_probability() >= self.config.convergence.map_mass;
         estimate.converged = estimate.settled && estimate.fit.good;
         super::calibration::calibrate(&mut estimate);
+        let temperature = self.config.temperature.unwrap_or_else(|| {
+            let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
+            let rendered = self.model.render_poses(&estimate.structure, &poses);
+            self.whole.correlation_factor(&rendered)
+        });
+        super::spread::widen(&mut estimate, &self.model, &self.whole, temperature);
         estimate
     }
 }

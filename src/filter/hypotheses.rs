@@ -421,7 +421,11 @@ pub fn neighbours(
     database: &GeometryDb,
 ) -> Vec<Structure> {
     let n = objects.len();
-    let free: Vec<usize> = (0..n).filter(|i| objects[*i].held_by.is_none()).collect();
+    // What a hand holds is known from proprioception: it neither moves nor trades places.
+    let free: Vec<usize> = (0..n)
+        .filter(|i| objects[*i].held_by.is_none())
+        .filter(|i| !matches!(structure.parents[*i], Parent::Held(_)))
+        .collect();
     let mut found: Vec<Structure> = Vec::new();
     let mut offer = |next: Structure| {
         if next != *structure && !found.contains(&next) && next.is_plausible(objects, database) {

@@ -278,9 +278,10 @@ fn sample_pose<R: Rng>(
             let found = std::iter::once(first)
                 .chain(0..tops.len())
                 .find_map(|k| Some((k, points.near_height(base_z + tops[k], 0.008, rng)?)));
-            if let (Some(period), Some((0, point))) = (period, found) {
-                // The object's own top is seen: its outline there says its yaw, in half the
-                // draws (the others keep the uniform yaw, for tops the readings mislead on).
+            if let (Some(period), Some((_, point))) = (period, found) {
+                // The object's own top is seen — or, under a stack, the top over it, which
+                // people stack in line more often than not: the outline there says its yaw, in
+                // half the draws (the others keep the uniform yaw, for tops that mislead).
                 let footprint = model.geometries[i].footprint.half;
                 let seen = rng
                     .random_bool(0.5)

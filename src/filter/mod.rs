@@ -7,7 +7,9 @@
 //! [`diffuse`] (annealed Gaussian, invalid moves refused), [`likelihood`] (render and score,
 //! tempered by effective independent pixels), [`resample`] (systematic within a graph,
 //! particles shared across graphs by posterior with a floor), [`estimate`] (posterior over graph
-//! classes, MAP graph and poses, convergence), [`fit`] (how much of the image the MAP explains,
+//! classes, MAP graph and poses, convergence), [`spread`] (what the image pins down of each
+//! object: the likelihood's curvature), [`calibration`] (how far to trust the posterior),
+//! [`fit`] (how much of the image the MAP explains,
 //! and where it does not), [`refine`] (graph moves from the MAP once settled, at every scene
 //! size). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
 //! the image into [`groups`] of objects that can interact, runs a `Belief` per group and
@@ -27,6 +29,7 @@ mod model;
 pub mod predict;
 pub mod refine;
 pub mod resample;
+pub mod spread;
 
 pub use belief::{Belief, IterationStats};
 pub use calibration::Verdict;
