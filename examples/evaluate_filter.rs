@@ -181,7 +181,7 @@ fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
     let calibration = Calibration::new(&all);
     let _ = writeln!(
         report,
-        "\nAs reported (in sample: the compiled reliability table was fitted on these trials):\n\n{}",
+        "\nAs this run reported (its build's compiled reliability table, `filter::calibration::RELIABILITY`):\n\n{}",
         calibration_table(&calibration)
     );
     let held_out = out_of_sample(&all);

@@ -75,8 +75,9 @@ impl Verdict {
 
 /// Per verdict (in [`Verdict::ALL`]'s order): right estimates over the sum of the posterior's
 /// MAP probabilities, Laplace-smoothed — (right + 1) / (Σ p + 2), capped at 1 — on the
-/// evaluation's trials (paper scenes and clutter of 3–10 objects; `benches/results/`).
-pub const RELIABILITY: [f64; 4] = [0.98, 0.6, 0.5, 0.3];
+/// evaluation's 100 trials of `benches/results/filter-evaluation.md` (the paper's six scenes × 10
+/// seeds, clutter of 3–6 objects × 10 scenes): 88 converged, 0 unsettled, 10 poor fits, 2 lost.
+pub const RELIABILITY: [f64; 4] = [0.923, 0.5, 0.417, 0.305];
 
 /// The smoothed reliability of trials `(verdict, MAP probability, right)` per verdict:
 /// what [`RELIABILITY`] holds, refitted from an evaluation.
