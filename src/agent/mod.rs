@@ -14,9 +14,11 @@ pub mod act;
 pub mod goal;
 pub mod identical;
 pub mod placement;
+mod replay;
 mod run;
 mod world;
 
+pub use replay::ReplayWorld;
 pub use run::{
     refusal, run, Agent, AgentConfig, AgentError, Observer, RunOutcome, StepRecord, Stop, Task,
     Turn,
