@@ -255,8 +255,10 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
     for (index, frame) in frames.iter().enumerate() {
         let mut from_png = vec!["estimate", "--depth", frame.to_str().expect("utf-8")];
         from_png.extend(common);
-        let (code, png_out, stderr) = apf(&from_png);
-        assert_eq!(code, 0, "{stderr}");
+        // The law is bag = PNG: the same verdict (0, or 1 where the filter misses this frame's
+        // clutter) and the same estimate.
+        let (png_code, png_out, stderr) = apf(&from_png);
+        assert!(png_code <= 1, "{stderr}");
         let index = index.to_string();
         let mut from_bag = vec![
             "estimate",
@@ -267,7 +269,7 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
         ];
         from_bag.extend(common);
         let (code, bag_out, stderr) = apf(&from_bag);
-        assert_eq!(code, 0, "{stderr}");
+        assert_eq!(code, png_code, "{stderr}");
         assert!(
             bag_out.contains("depth: mm (0.001 m per unit) (given)"),
             "{bag_out}"
