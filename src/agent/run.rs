@@ -49,8 +49,8 @@ pub struct AgentConfig {
     pub max_actions: usize,
     /// The spread the agent expects of its placements (metres), for prediction.
     pub placement_spread: f64,
-    /// Below this MAP probability, or when the estimate has not converged, the agent looks again
-    /// (a new image, more iterations) before acting.
+    /// Below this MAP probability, or when the estimate does not explain the image (a bad fit),
+    /// the agent looks again (a new image, more iterations) before acting.
     pub look_below: f64,
     /// Looks at most per step.
     pub max_looks: usize,
@@ -345,8 +345,8 @@ impl<'a> Agent<'a> {
         })
     }
 
-    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful: not
-    /// converged, or less probable than `look_below`.
+    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful: its
+    /// fit bad, or less probable than `look_below`.
     fn estimate(
         &mut self,
         world: &mut dyn World,
@@ -355,13 +355,20 @@ impl<'a> Agent<'a> {
         let before = self.belief.history().len();
         let mut estimate = self.belief.run(|_| {});
         let mut looks = 0;
-        let doubtful = |e: &Estimate| !e.converged || e.map_probability() < self.config.look_below;
+        let doubtful = |e: &Estimate| !e.fit.good || e.map_probability() < self.config.look_below;
         while doubtful(&estimate) && looks < self.config.max_looks {
             self.observation = world.observe().downsampled(self.config.filter.downsample);
             self.belief
                 .update(None, self.observation.clone(), &self.held, false)?;
+            let before = estimate.map_class().to_string();
             estimate = self.belief.run(|_| {});
             looks += 1;
+            // A confident reading that one more look left as it was will not change with more.
+            let settled = estimate.map_class() == before
+                && estimate.map_probability() >= self.config.look_below;
+            if settled {
+                break;
+            }
         }
         let seconds = start.elapsed().as_secs_f64();
         self.outcome.looks += looks;
