@@ -74,13 +74,11 @@ fn main() {
         tasks(&database).expect("the evaluation tasks are scenes")
     };
     let mut log = std::fs::File::create("benches/results/agent-trials.jsonl").expect("writable");
-    for (label, make) in CONDITIONS {
-        println!("\n### {label}\n");
-        println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks | failures noticed | max time | stop |");
-        println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
-        let mut all: Vec<TrialResult> = Vec::new();
-        for (index, scene) in scenes.iter().enumerate() {
-            let results: Vec<TrialResult> = (0..seeds)
+    // Task by task, each under the three conditions, so a run cut short covers them evenly.
+    let mut results: Vec<Vec<Vec<TrialResult>>> = vec![Vec::new(); CONDITIONS.len()];
+    for (index, scene) in scenes.iter().enumerate() {
+        for (c, (label, make)) in CONDITIONS.iter().enumerate() {
+            let runs: Vec<TrialResult> = (0..seeds)
                 .map(|s| {
                     let seed = index as u64 * 100 + s;
                     let result = trial(
@@ -94,61 +92,76 @@ fn main() {
                     )
                     .expect("runs");
                     let line = serde_json::json!({
-                        "task": scene.name, "condition": label, "seed": seed,
+                        "task": scene.name, "objects": scene.graph.object_count(),
+                        "condition": label, "seed": seed,
                         "succeeded": result.succeeded(), "minimal": result.minimal(),
                         "actions": result.outcome.actions, "fewest": result.fewest_actions,
                         "replans": result.outcome.replans, "looks": result.outcome.looks,
                         "failures_noticed": result.outcome.failures_noticed,
                         "seconds": result.seconds, "stop": result.outcome.stop,
+                        "message": result.outcome.message,
                         "failing_in_truth": result.failing_in_truth,
                         "events": result.events,
                     });
                     writeln!(log, "{line}").expect("writable");
+                    eprintln!("{} / {label}: {}", scene.name, result.outcome.message);
                     result
                 })
                 .collect();
-            let count = |f: fn(&TrialResult) -> bool| results.iter().filter(|r| f(r)).count();
-            let mut actions: Vec<usize> = results.iter().map(|r| r.outcome.actions).collect();
-            actions.sort();
-            let max_time = results.iter().map(|r| r.seconds).fold(0.0, f64::max);
-            let stops: Vec<String> = results
-                .iter()
-                .filter(|r| !r.succeeded())
-                .map(|r| r.outcome.message.clone())
-                .collect();
-            println!(
-                "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} | {} | {:.1} s | {} |",
-                scene.name,
-                scene.graph.object_count(),
-                count(TrialResult::succeeded),
-                count(TrialResult::minimal),
-                actions[actions.len() / 2],
-                results[0]
-                    .fewest_actions
-                    .map_or("?".into(), |n| n.to_string()),
-                results.iter().map(|r| r.outcome.replans).sum::<usize>(),
-                results.iter().map(|r| r.outcome.looks).sum::<usize>(),
-                results
-                    .iter()
-                    .map(|r| r.outcome.failures_noticed)
-                    .sum::<usize>(),
-                max_time,
-                stops.join("; ").replace('|', "/")
-            );
-            all.extend(results);
+            results[c].push(runs);
         }
-        let n = all.len();
-        let reached = all.iter().filter(|r| r.succeeded()).count();
-        let minimal = all.iter().filter(|r| r.minimal()).count();
-        let mut times: Vec<f64> = all.iter().map(|r| r.seconds).collect();
-        times.sort_by(f64::total_cmp);
+    }
+    for ((label, _), per_task) in CONDITIONS.iter().zip(&results) {
+        table(label, &scenes, per_task, seeds);
+    }
+}
+
+fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u64) {
+    println!("\n### {label}\n");
+    println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks | failures noticed | max time | stop |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+    for (scene, results) in scenes.iter().zip(per_task) {
+        let count = |f: fn(&TrialResult) -> bool| results.iter().filter(|r| f(r)).count();
+        let mut actions: Vec<usize> = results.iter().map(|r| r.outcome.actions).collect();
+        actions.sort();
+        let max_time = results.iter().map(|r| r.seconds).fold(0.0, f64::max);
+        let stops: Vec<String> = results
+            .iter()
+            .filter(|r| !r.succeeded())
+            .map(|r| r.outcome.message.clone())
+            .collect();
         println!(
-            "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s.**",
-            100.0 * reached as f64 / n as f64,
-            100.0 * minimal as f64 / n as f64,
-            quantile(&times, 0.5),
-            quantile(&times, 0.9),
-            quantile(&times, 1.0)
+            "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} | {} | {:.1} s | {} |",
+            scene.name,
+            scene.graph.object_count(),
+            count(TrialResult::succeeded),
+            count(TrialResult::minimal),
+            actions[actions.len() / 2],
+            results[0]
+                .fewest_actions
+                .map_or("?".into(), |n| n.to_string()),
+            results.iter().map(|r| r.outcome.replans).sum::<usize>(),
+            results.iter().map(|r| r.outcome.looks).sum::<usize>(),
+            results
+                .iter()
+                .map(|r| r.outcome.failures_noticed)
+                .sum::<usize>(),
+            max_time,
+            stops.join("; ").replace('|', "/")
         );
     }
+    let all: Vec<&TrialResult> = per_task.iter().flatten().collect();
+    let n = all.len();
+    let reached = all.iter().filter(|r| r.succeeded()).count();
+    let minimal = all.iter().filter(|r| r.minimal()).count();
+    let mut times: Vec<f64> = all.iter().map(|r| r.seconds).collect();
+    times.sort_by(f64::total_cmp);
+    println!(
+        "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s.**",
+        100.0 * reached as f64 / n as f64,
+        100.0 * minimal as f64 / n as f64,
+        quantile(&times, 0.5),
+        quantile(&times, 0.9),
+        quantile(&times, 1.0)
+    );
 }
