@@ -296,6 +296,76 @@ impl Formula {
         }
     }
 
+    /// The formula with every term (in atoms and equalities, at any depth) replaced by `map`'s
+    /// image of it; quantified variables' declarations stay as they are.
+    ///
+    /// ```
+    /// use apf_pddl::ast::{Formula, Name, Term};
+    /// use apf_pddl::parse_problem;
+    /// let problem = parse_problem("(define (problem p) (:domain d) (:init) (:goal (on a b)))").unwrap();
+    /// let swapped = problem.goal.map_terms(&|t: &Term| match t {
+    ///     Term::Constant(n) if n.as_str() == "a" => Term::Constant(Name::new("b")),
+    ///     Term::Constant(n) if n.as_str() == "b" => Term::Constant(Name::new("a")),
+    ///     other => other.clone(),
+    /// });
+    /// let Formula::Atom(atom) = swapped else { unreachable!() };
+    /// assert_eq!(atom.args[0], Term::Constant(Name::new("b")));
+    /// ```
+    pub fn map_terms(&self, map: &impl Fn(&Term) -> Term) -> Formula {
+        let inner = |formula: &Formula| Box::new(formula.map_terms(map));
+        match self {
+            Formula::Atom(atom) => Formula::Atom(Atom {
+                predicate: atom.predicate.clone(),
+                args: atom.args.iter().map(map).collect(),
+                span: atom.span,
+            }),
+            Formula::Equality { left, right, span } => Formula::Equality {
+                left: map(left),
+                right: map(right),
+                span: *span,
+            },
+            Formula::Not { formula, span } => Formula::Not {
+                formula: inner(formula),
+                span: *span,
+            },
+            Formula::And { formulas, span } => Formula::And {
+                formulas: formulas.iter().map(|f| f.map_terms(map)).collect(),
+                span: *span,
+            },
+            Formula::Or { formulas, span } => Formula::Or {
+                formulas: formulas.iter().map(|f| f.map_terms(map)).collect(),
+                span: *span,
+            },
+            Formula::Imply {
+                condition,
+                consequence,
+                span,
+            } => Formula::Imply {
+                condition: inner(condition),
+                consequence: inner(consequence),
+                span: *span,
+            },
+            Formula::Exists {
+                variables,
+                formula,
+                span,
+            } => Formula::Exists {
+                variables: variables.clone(),
+                formula: inner(formula),
+                span: *span,
+            },
+            Formula::Forall {
+                variables,
+                formula,
+                span,
+            } => Formula::Forall {
+                variables: variables.clone(),
+                formula: inner(formula),
+                span: *span,
+            },
+        }
+    }
+
     /// Where the formula was written.
     pub fn span(&self) -> Span {
         match self {

@@ -890,7 +890,7 @@ fn effects_increase_cost(domain: &Domain) -> bool {
 
 /// The formula with bound variables replaced by their objects, for messages.
 fn substitute(formula: &Formula, bindings: &Bindings<'_>, validator: &Validator<'_>) -> Formula {
-    let term = |term: &Term| match term {
+    formula.map_terms(&|term: &Term| match term {
         Term::Variable(variable) => bindings
             .iter()
             .rev()
@@ -900,59 +900,7 @@ fn substitute(formula: &Formula, bindings: &Bindings<'_>, validator: &Validator<
                 |(_, id)| Term::Constant(Name::new(validator.object_names[*id as usize])),
             ),
         constant => constant.clone(),
-    };
-    let recurse = |formula: &Formula| Box::new(substitute(formula, bindings, validator));
-    match formula {
-        Formula::Atom(atom) => Formula::Atom(Atom {
-            predicate: atom.predicate.clone(),
-            args: atom.args.iter().map(term).collect(),
-            span: atom.span,
-        }),
-        Formula::Equality { left, right, span } => Formula::Equality {
-            left: term(left),
-            right: term(right),
-            span: *span,
-        },
-        Formula::Not { formula, span } => Formula::Not {
-            formula: recurse(formula),
-            span: *span,
-        },
-        Formula::And { formulas, span } => Formula::And {
-            formulas: formulas.iter().map(|f| *recurse(f)).collect(),
-            span: *span,
-        },
-        Formula::Or { formulas, span } => Formula::Or {
-            formulas: formulas.iter().map(|f| *recurse(f)).collect(),
-            span: *span,
-        },
-        Formula::Imply {
-            condition,
-            consequence,
-            span,
-        } => Formula::Imply {
-            condition: recurse(condition),
-            consequence: recurse(consequence),
-            span: *span,
-        },
-        Formula::Exists {
-            variables,
-            formula,
-            span,
-        } => Formula::Exists {
-            variables: variables.clone(),
-            formula: recurse(formula),
-            span: *span,
-        },
-        Formula::Forall {
-            variables,
-            formula,
-            span,
-        } => Formula::Forall {
-            variables: variables.clone(),
-            formula: recurse(formula),
-            span: *span,
-        },
-    }
+    })
 }
 
 /// Orders the derived predicates into strata: a predicate's stratum is at least that of every

@@ -90,65 +90,13 @@ fn permutations(n: usize) -> Vec<Vec<usize>> {
 
 /// `formula` with its constants renamed by `renaming`.
 pub fn rename(formula: &Formula, renaming: &BTreeMap<String, String>) -> Formula {
-    let term = |t: &Term| match t {
+    formula.map_terms(&|t: &Term| match t {
         Term::Constant(name) => match renaming.get(name.as_str()) {
             Some(new) => Term::Constant(Name::new(new.as_str())),
             None => t.clone(),
         },
         Term::Variable(_) => t.clone(),
-    };
-    let boxed = |f: &Formula| Box::new(rename(f, renaming));
-    match formula {
-        Formula::Atom(atom) => {
-            let mut atom = atom.clone();
-            atom.args = atom.args.iter().map(term).collect();
-            Formula::Atom(atom)
-        }
-        Formula::Equality { left, right, span } => Formula::Equality {
-            left: term(left),
-            right: term(right),
-            span: *span,
-        },
-        Formula::Not { formula, span } => Formula::Not {
-            formula: boxed(formula),
-            span: *span,
-        },
-        Formula::And { formulas, span } => Formula::And {
-            formulas: formulas.iter().map(|f| rename(f, renaming)).collect(),
-            span: *span,
-        },
-        Formula::Or { formulas, span } => Formula::Or {
-            formulas: formulas.iter().map(|f| rename(f, renaming)).collect(),
-            span: *span,
-        },
-        Formula::Imply {
-            condition,
-            consequence,
-            span,
-        } => Formula::Imply {
-            condition: boxed(condition),
-            consequence: boxed(consequence),
-            span: *span,
-        },
-        Formula::Exists {
-            variables,
-            formula,
-            span,
-        } => Formula::Exists {
-            variables: variables.clone(),
-            formula: boxed(formula),
-            span: *span,
-        },
-        Formula::Forall {
-            variables,
-            formula,
-            span,
-        } => Formula::Forall {
-            variables: variables.clone(),
-            formula: boxed(formula),
-            span: *span,
-        },
-    }
+    })
 }
 
 #[cfg(test)]
