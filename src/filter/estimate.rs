@@ -142,6 +142,17 @@ impl Estimate {
     }
 }
 
+/// The largest position spread among the objects `structure` places in the scene (not held,
+/// not absent).
+pub fn largest_spread(objects: &[ObjectEstimate], structure: &Structure) -> f64 {
+    objects
+        .iter()
+        .zip(&structure.parents)
+        .filter(|(_, p)| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)))
+        .map(|(o, _)| o.spread)
+        .fold(0.0, f64::max)
+}
+
 /// The posterior over graphs: each graph's evidence divided by `temperature`, normalized (a
 /// uniform prior over classes).
 pub fn graph_masses(graphs: &[GraphBelief], temperature: f64) -> Vec<f64> {
@@ -279,12 +290,7 @@ pub fn estimate(
             }
         })
         .collect();
-    let spread = objects
-        .iter()
-        .zip(&map.structure.parents)
-        .filter(|(_, p)| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)))
-        .map(|(o, _)| o.spread)
-        .fold(0.0, f64::max);
+    let spread = largest_spread(&objects, &map.structure);
     let probability = posterior[0].1.probability;
     Estimate {
         posterior: posterior.into_iter().map(|(_, g)| g).collect(),

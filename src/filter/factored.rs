@@ -590,12 +590,7 @@ impl FactoredBelief {
             }
         }
         posterior.sort_by(|a, b| b.probability.total_cmp(&a.probability));
-        let spread = objects
-            .iter()
-            .zip(&structure.parents)
-            .filter(|(_, p)| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_)))
-            .map(|(o, _)| o.spread)
-            .fold(0.0, f64::max);
+        let spread = super::estimate::largest_spread(&objects, &structure);
         let mut estimate = Estimate {
             posterior,
             objects,

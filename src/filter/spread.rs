@@ -84,18 +84,7 @@ pub fn widen(estimate: &mut Estimate, model: &Model, likelihood: &Likelihood, te
             object.yaw_spread = Some(spread.max(yaw));
         }
     }
-    estimate.spread = estimate
-        .objects
-        .iter()
-        .zip(&estimate.structure.parents)
-        .filter(|(_, p)| {
-            matches!(
-                p,
-                super::Parent::Table | super::Parent::On(_) | super::Parent::In(_)
-            )
-        })
-        .map(|(o, _)| o.spread)
-        .fold(0.0, f64::max);
+    estimate.spread = super::estimate::largest_spread(&estimate.objects, &estimate.structure);
 }
 
 /// A world pose moved by `step` along world x (axis 0), world y (1) or turned about its own
