@@ -3,7 +3,7 @@
 //! [`DepthImage`] in metres once the unit is known: NaN, ±∞, 0 and depths outside the sensor's
 //! range are "no reading" (REP 118's conventions for float depth).
 
-use super::units::{detect, in_range_share, DepthRange, DepthScale, Detection};
+use super::units::{detect, in_range_share, median, readings, DepthRange, DepthScale, Detection};
 use super::{DepthError, DepthImage};
 use std::path::Path;
 
@@ -110,11 +110,7 @@ impl RawDepth {
         shown: &str,
     ) -> Result<Converted, DepthError> {
         let values = self.as_f64();
-        let readings: Vec<f64> = values
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite() && *v > 0.0)
-            .collect();
+        let readings = readings(&values);
         if readings.is_empty() {
             return Err(DepthError::NoValidPixel {
                 path: shown.to_string(),
@@ -181,12 +177,6 @@ impl RawDepth {
             out_of_range,
         })
     }
-}
-
-fn median(values: &[f64]) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    sorted[sorted.len() / 2]
 }
 
 fn read_png(bytes: &[u8], shown: &str) -> Result<RawDepth, DepthError> {

@@ -125,11 +125,7 @@ pub fn detect(
     candidates: &[DepthScale],
     range: DepthRange,
 ) -> Result<Detection, String> {
-    let readings: Vec<f64> = values
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .collect();
+    let readings = readings(values);
     if readings.is_empty() {
         return Err("no pixel holds a reading".into());
     }
@@ -276,7 +272,17 @@ fn quantization_scale(readings: &[f64]) -> Option<f64> {
     (high - low <= 0.5 * middle).then_some(middle)
 }
 
-fn median(values: &[f64]) -> f64 {
+/// The raw values that are readings: finite and above 0.
+pub(super) fn readings(values: &[f64]) -> Vec<f64> {
+    values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .collect()
+}
+
+/// The median (the upper one of an even count); `values` must not be empty.
+pub(super) fn median(values: &[f64]) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
     sorted[sorted.len() / 2]
