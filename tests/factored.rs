@@ -302,3 +302,92 @@ fn a_wholly_hidden_optional_object_keeps_both_readings_in_the_factored_belief() 
         );
     }
 }
+
+/// A tray's 5 mm floor is under 2σ of the Kinect's noise for one reading: it is found by the
+/// window's mean (a plateau the size of its floor, where it stands), the tray forms a group of
+/// its own, and the filter puts it on the table beside the can that touches it — not under the
+/// can, where its floor would go unexplained.
+#[test]
+fn a_trays_low_floor_is_seen_and_the_tray_is_not_slid_under_its_neighbour() {
+    let truth = scene(&[
+        (
+            "tray1",
+            "tray-30cm",
+            None,
+            Relation::On,
+            Pose2::new(-0.12, 0.06, 0.0),
+        ),
+        (
+            "can1",
+            "can-330ml",
+            None,
+            Relation::On,
+            Pose2::new(0.066, 0.06, 0.0),
+        ),
+    ]);
+    let (model, config, observation) = setup(&truth, 3);
+    let heights =
+        apf::filter::heights::HeightMap::new(&observation, model.renderer.camera(), &model.table);
+    let plateau = heights
+        .plateaus()
+        .into_iter()
+        .next()
+        .expect("the tray's floor");
+    assert!(
+        (plateau.area.centre - nalgebra::Point2::new(-0.12, 0.06)).norm() < 0.03,
+        "{plateau:?}"
+    );
+    assert!(
+        plateau.area.half.x < 0.17 && plateau.area.half.y < 0.12,
+        "{plateau:?}"
+    );
+    let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+    let estimate = belief.run(|_| {});
+    assert_eq!(
+        estimate.map_class(),
+        "table: can-330ml[]; table: tray-30cm[] | absent: ",
+        "{:?}",
+        estimate.posterior
+    );
+}
+
+/// A block resting off-centre on a can reads, from above, much like a can on a block: the
+/// stack turned over is one graph move away, and the move puts each object where the other
+/// stood, so the search finds the truth from the wrong order.
+#[test]
+fn a_stack_read_upside_down_is_turned_over_by_a_graph_move() {
+    let truth = scene(&[
+        (
+            "can1",
+            "can-330ml",
+            None,
+            Relation::On,
+            Pose2::new(0.04, 0.1, 0.0),
+        ),
+        (
+            "block1",
+            "block-6cm",
+            Some("can1"),
+            Relation::On,
+            Pose2::new(0.02, -0.015, 0.0),
+        ),
+        (
+            "box1",
+            "colgate-box",
+            None,
+            Relation::On,
+            Pose2::new(-0.15, -0.05, 0.3),
+        ),
+    ]);
+    for seed in 0..2 {
+        let (model, config, observation) = setup(&truth, seed);
+        let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+        let estimate = belief.run(|_| {});
+        assert_eq!(
+            estimate.map_class(),
+            "table: can-330ml[on block-6cm[]]; table: colgate-box[] | absent: ",
+            "seed {seed}: {:?}",
+            estimate.posterior
+        );
+    }
+}

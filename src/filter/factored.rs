@@ -51,8 +51,10 @@ pub enum Slot {
 struct Evaluated {
     belief: Belief,
     estimate: Estimate,
-    /// The tempered log marginal likelihood of the group's image under these objects.
-    evidence: f64,
+    /// Per graph of the belief, its log evidence's gain over the empty group (untempered).
+    gains: Vec<f64>,
+    /// The correlation factor the group's belief measured on its own MAP.
+    temperature: f64,
 }
 
 /// The belief over scene graphs, factored over groups.
@@ -67,9 +69,8 @@ pub struct FactoredBelief {
     assignment: Vec<Slot>,
     /// Per group and sorted geometry list, the evaluated belief.
     cache: HashMap<(usize, Vec<String>), Evaluated>,
-    /// Every assignment explored (canonical: per group, its sorted geometries) and its
-    /// total evidence.
-    explored: Vec<(Vec<Vec<String>>, Vec<Slot>, f64)>,
+    /// Every assignment explored (canonical: per group, its sorted geometries).
+    explored: Vec<(Vec<Vec<String>>, Vec<Slot>)>,
     /// Each group's log-likelihood with no object in it.
     empty: Vec<f64>,
     history: Vec<IterationStats>,
@@ -178,7 +179,7 @@ impl FactoredBelief {
     /// step. Returns the combined estimate.
     pub fn run(&mut self, mut progress: impl FnMut(&IterationStats)) -> Estimate {
         let start = Instant::now();
-        let mut best = self.total_evidence(&self.assignment.clone());
+        self.total_evidence(&self.assignment.clone());
         self.record(start, &mut progress);
         let budget = 4 + 2 * self.model.objects.len();
         let mut evaluations = 0;
@@ -192,8 +193,9 @@ impl FactoredBelief {
                 let fresh = self.unevaluated(&candidate);
                 let evidence = self.total_evidence(&candidate);
                 evaluations += fresh;
-                if evidence > best + 1e-9 {
-                    best = evidence;
+                // Evaluating a group may move the common temperature: the current
+                // assignment's evidence is read again, in the same units.
+                if evidence > self.evidence_of(&self.assignment) + 1e-9 {
                     self.assignment = candidate;
                     self.record(start, &mut progress);
                     continue 'search;
@@ -204,7 +206,7 @@ impl FactoredBelief {
             }
             break;
         }
-        self.explore_hidden(&mut best);
+        self.explore_hidden();
         self.record(start, &mut progress);
         self.estimate.clone().unwrap_or_else(|| self.combine())
     }
@@ -213,7 +215,7 @@ impl FactoredBelief {
     /// well — behind a tall box as much as inside a bowl — and the image cannot tell: every such
     /// reading enters the explored assignments, so the posterior splits between them instead
     /// of crediting the one the search happened to find; the best becomes the assignment.
-    fn explore_hidden(&mut self, best: &mut f64) {
+    fn explore_hidden(&mut self) {
         let Some(estimate) = self.estimate.clone() else {
             return;
         };
@@ -225,8 +227,7 @@ impl FactoredBelief {
                 let mut candidate = self.assignment.clone();
                 candidate[i] = Slot::Group(to);
                 let evidence = self.total_evidence(&candidate);
-                if evidence > *best {
-                    *best = evidence;
+                if evidence > self.evidence_of(&self.assignment) {
                     self.assignment = candidate;
                 }
             }
@@ -306,50 +307,86 @@ impl FactoredBelief {
     /// The total evidence of an assignment, evaluating the group beliefs it needs.
     fn total_evidence(&mut self, assignment: &[Slot]) -> f64 {
         let by_group = members(assignment, self.groups.len(), &self.model);
-        let mut total = 0.0;
         for (g, members) in by_group.iter().enumerate() {
-            total += self.group_evidence(g, members);
+            self.evaluate_group(g, members);
         }
         let canonical: Vec<Vec<String>> = by_group
             .iter()
             .enumerate()
             .map(|(g, m)| self.key(g, m).1)
             .collect();
-        if !self.explored.iter().any(|(c, _, _)| *c == canonical) {
-            self.explored.push((canonical, assignment.to_vec(), total));
+        if !self.explored.iter().any(|(c, _)| *c == canonical) {
+            self.explored.push((canonical, assignment.to_vec()));
         }
-        total
+        self.evidence_of(assignment)
     }
 
-    fn group_evidence(&mut self, group: usize, members: &[usize]) -> f64 {
-        if members.is_empty() {
-            return 0.0;
+    /// The total evidence of an assignment whose groups are evaluated (−∞ where one is not, or
+    /// failed): the sum of its groups' tempered log marginal likelihoods.
+    fn evidence_of(&self, assignment: &[Slot]) -> f64 {
+        let temperature = self.common_temperature();
+        members(assignment, self.groups.len(), &self.model)
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| !m.is_empty())
+            .map(|(g, m)| {
+                self.cache
+                    .get(&self.key(g, m))
+                    .map_or(f64::NEG_INFINITY, |e| {
+                        let tempered: Vec<f64> = e.gains.iter().map(|x| x / temperature).collect();
+                        log_sum_exp(&tempered) - (tempered.len().max(1) as f64).ln()
+                    })
+            })
+            .sum()
+    }
+
+    /// The one temperature every group's evidence is divided by, so that assignments compare
+    /// in the same units: the median of the correlation factors the group beliefs measured on
+    /// their MAPs where those explain their images (a residual of sensor noise, not of a
+    /// missing object, whose misfit would inflate it), else of all. A group tempered by its
+    /// own factor would make a hypothesis that leaves pixels unexplained cheaper for it.
+    fn common_temperature(&self) -> f64 {
+        if let Some(t) = self.config.temperature {
+            return t.max(1e-9);
         }
+        let of = |good_only: bool| {
+            let mut values: Vec<f64> = self
+                .cache
+                .values()
+                .filter(|e| !good_only || e.estimate.fit.good)
+                .map(|e| e.temperature)
+                .collect();
+            values.sort_by(f64::total_cmp);
+            values.get(values.len() / 2).copied()
+        };
+        of(true).or_else(|| of(false)).unwrap_or(1.0).max(1e-9)
+    }
+
+    /// Runs (once) the belief of `members` in `group`; a group that cannot be set up stays
+    /// unevaluated (its assignments score −∞).
+    fn evaluate_group(&mut self, group: usize, members: &[usize]) {
         let key = self.key(group, members);
-        if let Some(evaluated) = self.cache.get(&key) {
-            return evaluated.evidence;
+        if members.is_empty() || self.cache.contains_key(&key) {
+            return;
         }
         let Some((belief, estimate)) = self.run_group(group, members) else {
-            return f64::NEG_INFINITY;
+            return;
         };
-        // The gain over the empty group, tempered by the group's own correlation factor: a
-        // sum over groups of independent-pixel evidence, whatever each group's correlation.
-        let temperature = belief.temperature().max(1e-9);
-        let evidences: Vec<f64> = belief
+        let gains = belief
             .graphs()
             .iter()
-            .map(|g| (g.log_evidence - self.empty[group]) / temperature)
+            .map(|g| g.log_evidence - self.empty[group])
             .collect();
-        let evidence = log_sum_exp(&evidences) - (evidences.len().max(1) as f64).ln();
+        let temperature = belief.temperature().max(1e-9);
         self.cache.insert(
             key,
             Evaluated {
                 belief,
                 estimate,
-                evidence,
+                gains,
+                temperature,
             },
         );
-        evidence
     }
 
     /// A group's belief over `members`, run to convergence; while its estimate does not explain
@@ -450,7 +487,7 @@ impl FactoredBelief {
                     .map(|(g, m)| self.key(g, m).1)
                     .collect();
                 let fresh = !seen.contains(&canonical)
-                    && !self.explored.iter().any(|(c, _, _)| *c == canonical);
+                    && !self.explored.iter().any(|(c, _)| *c == canonical);
                 seen.push(canonical);
                 fresh
             })
@@ -462,7 +499,11 @@ impl FactoredBelief {
     fn combine(&self) -> Estimate {
         let n = self.model.objects.len();
         let by_group = self.members_by_group();
-        let totals: Vec<f64> = self.explored.iter().map(|(_, _, e)| *e).collect();
+        let totals: Vec<f64> = self
+            .explored
+            .iter()
+            .map(|(_, a)| self.evidence_of(a))
+            .collect();
         let masses = normalized(&totals);
         let current: Vec<Vec<String>> = by_group
             .iter()
@@ -473,7 +514,7 @@ impl FactoredBelief {
             .explored
             .iter()
             .zip(&masses)
-            .find(|((c, _, _), _)| *c == current)
+            .find(|((c, _), _)| *c == current)
             .map_or(1.0, |(_, m)| *m);
         let mut parents = vec![Parent::Absent; n];
         let mut objects: Vec<ObjectEstimate> = self
@@ -548,11 +589,7 @@ impl FactoredBelief {
         let mut posterior = vec![GraphPosterior {
             class,
             probability,
-            log_evidence: self
-                .explored
-                .iter()
-                .find(|(c, _, _)| *c == current)
-                .map_or(0.0, |(_, _, e)| *e),
+            log_evidence: self.evidence_of(&self.assignment),
             particles: self.graphs() * self.config.particles_per_graph,
         }];
         // Runner-ups: one group's second graph with every other group's first.
@@ -570,7 +607,9 @@ impl FactoredBelief {
             });
         }
         // The other assignments explored, each with its groups' MAP graphs.
-        for ((canonical, assignment, total), mass) in self.explored.iter().zip(&masses) {
+        for (((canonical, assignment), mass), total) in
+            self.explored.iter().zip(&masses).zip(&totals)
+        {
             if *canonical == current {
                 continue;
             }

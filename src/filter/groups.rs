@@ -1,7 +1,8 @@
 //! Groups: the parts of an observation whose objects can interact, found from the image.
 //!
 //! Pixels that see something above the table (by more than four times the sensor's noise, and
-//! at least 12 mm) are joined into 8-connected regions; each region's mask is the region grown
+//! at least 12 mm — or, for surfaces too low for one reading to tell, a tray's floor, by their
+//! window's mean: [`HeightMap::low`]) are joined into 8-connected regions; each region's mask is the region grown
 //! by 2.5 cm (at its depth), and regions whose masks overlap merge into one group. Objects
 //! that touch, stack, or hide one another always see-or-hide through connected pixels, so they
 //! fall into one group; objects of different groups cannot occlude each other, because their
@@ -9,6 +10,7 @@
 //! hypotheses whose objects render within their group's mask: the likelihood of the whole
 //! image is then the sum over groups of each group's change against the empty table.
 
+use super::heights::HeightMap;
 use super::model::Model;
 use crate::sensor::{DepthImage, KinectNoise};
 
@@ -57,6 +59,7 @@ pub fn find_groups(observation: &DepthImage, model: &Model) -> Vec<Group> {
     let camera = model.renderer.camera();
     let kinect = KinectNoise::default();
     let (width, height) = (observation.width() as usize, observation.height() as usize);
+    let heights = HeightMap::new(observation, camera, &model.table);
     let mut above = vec![None; width * height];
     for v in 0..height {
         for u in 0..width {
@@ -65,8 +68,11 @@ pub fn find_groups(observation: &DepthImage, model: &Model) -> Vec<Group> {
             };
             let point = camera.back_project(u as f64, v as f64, z as f64);
             let threshold = (4.0 * kinect.sigma(z as f64)).max(0.012);
-            if point.z > threshold && model.table.overshoot(&point.xy()) == 0.0 {
-                above[v * width + u] = Some((point.z, z as f64));
+            let index = v * width + u;
+            if point.z > threshold && model.table.overshoot(&point.xy()) == 0.0
+                || heights.low(index)
+            {
+                above[index] = Some((point.z.max(0.0), z as f64));
             }
         }
     }
@@ -138,7 +144,7 @@ pub fn find_groups(observation: &DepthImage, model: &Model) -> Vec<Group> {
 }
 
 /// The 8-connected regions of the marked pixels, as pixel indices.
-fn regions<T>(marked: &[Option<T>], width: usize, height: usize) -> Vec<Vec<usize>> {
+pub(super) fn regions<T>(marked: &[Option<T>], width: usize, height: usize) -> Vec<Vec<usize>> {
     let mut seen = vec![false; marked.len()];
     let mut out = Vec::new();
     for start in 0..marked.len() {

@@ -477,7 +477,7 @@ pub fn neighbours(
 }
 
 /// `structure` with objects `a` and `b` trading places in the tree.
-fn swapped(structure: &Structure, a: usize, b: usize) -> Structure {
+pub(super) fn swapped(structure: &Structure, a: usize, b: usize) -> Structure {
     let swap = |p: Parent| match p {
         Parent::On(x) if x == a => Parent::On(b),
         Parent::On(x) if x == b => Parent::On(a),

@@ -1,6 +1,7 @@
 //! Initialization: the first particles of a graph hypothesis, uniform (the paper's) or drawn
 //! from the observed points above the table.
 
+use super::heights::{HeightMap, Plateau};
 use super::hypotheses::{Parent, Structure};
 use super::model::{Initialization, Model};
 use super::Particle;
@@ -14,6 +15,8 @@ use rand::{Rng, RngExt};
 pub struct ObservedPoints {
     points: Vec<Point3<f64>>,
     image: DepthImage,
+    /// Low flat regions: where a tray's or a bowl's floor is seen.
+    plateaus: Vec<Plateau>,
 }
 
 impl ObservedPoints {
@@ -28,6 +31,7 @@ impl ObservedPoints {
         ObservedPoints {
             points,
             image: observation.clone(),
+            plateaus: HeightMap::new(observation, camera, &model.table).plateaus(),
         }
     }
 
@@ -94,6 +98,25 @@ impl ObservedPoints {
         let turned = oblong && (size.x >= size.y) != (half.x >= half.y);
         let yaw = if turned { angle + quarter } else { angle };
         Some(yaw.rem_euclid(period))
+    }
+
+    /// A plateau whose rectangle fits in a container floor of half sides `floor` (with 2 cm
+    /// to spare: noise and the window's blur), at random; `None` when none does.
+    fn plateau_within(
+        &self,
+        floor: nalgebra::Vector2<f64>,
+        rng: &mut impl Rng,
+    ) -> Option<&Plateau> {
+        let (long, short) = (floor.x.max(floor.y) + 0.02, floor.x.min(floor.y) + 0.02);
+        let fitting: Vec<&Plateau> = self
+            .plateaus
+            .iter()
+            .filter(|p| {
+                p.area.half.x.max(p.area.half.y) <= long
+                    && p.area.half.x.min(p.area.half.y) <= short
+            })
+            .collect();
+        (!fitting.is_empty()).then(|| fitting[rng.random_range(0..fitting.len())])
     }
 
     /// How many there are.
@@ -251,6 +274,42 @@ fn sample_pose<R: Rng>(
         pose.x = rng.random_range(-half.x..=half.x);
         pose.y = rng.random_range(-half.y..=half.y);
     };
+    if let (Initialization::DataDriven, Some(frame), Some(floor)) =
+        (initialization, frame, model.geometries[i].cavity)
+    {
+        // A container's floor, seen from above, is a low plateau: half the draws centre the
+        // container on one that fits in it, turned as its rectangle is.
+        if rng.random_bool(0.5) {
+            if let Some(plateau) = points.plateau_within(floor.area.half, rng) {
+                let jitter = |rng: &mut R| rng.random_range(-0.01..0.01);
+                let centre = Point3::new(
+                    plateau.area.centre.x + jitter(rng),
+                    plateau.area.centre.y + jitter(rng),
+                    frame.translation.vector.z,
+                );
+                let local = frame.inverse_transform_point(&centre);
+                pose.x = local.x;
+                pose.y = local.y;
+                if let Some(period) = period {
+                    // The plateau's long side lies along the floor's long side.
+                    let turned = (plateau.area.half.x >= plateau.area.half.y)
+                        != (floor.area.half.x >= floor.area.half.y);
+                    let world_yaw = plateau.yaw
+                        + if turned {
+                            std::f64::consts::FRAC_PI_2
+                        } else {
+                            0.0
+                        }
+                        + rng.random_range(-0.05..0.05);
+                    let parent_yaw = frame.rotation.euler_angles().2;
+                    pose.yaw =
+                        (world_yaw - parent_yaw + period / 2.0).rem_euclid(period) - period / 2.0;
+                }
+                model.clamp(i, parent, &mut pose);
+                return pose;
+            }
+        }
+    }
     match (initialization, frame) {
         // A quarter of data-driven draws are uniform where the object would be seen at its top
         // or hidden behind something: readings show where objects are, but not where hidden

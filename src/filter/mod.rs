@@ -12,7 +12,8 @@
 //! [`fit`] (how much of the image the MAP explains,
 //! and where it does not), [`refine`] (graph moves from the MAP once settled, at every scene
 //! size). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
-//! the image into [`groups`] of objects that can interact, runs a `Belief` per group and
+//! the image into [`groups`] of objects that can interact ([`heights`] finds the low ones, a
+//! tray's floor), runs a `Belief` per group and
 //! combines them as a product (`docs/filter.md` says when that is exact).
 
 mod belief;
@@ -22,6 +23,7 @@ pub mod estimate;
 pub mod factored;
 pub mod fit;
 pub mod groups;
+pub mod heights;
 pub mod hypotheses;
 pub mod initialize;
 pub mod likelihood;

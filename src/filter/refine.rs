@@ -6,21 +6,26 @@
 //! pruned. Most such misses are one move from the truth (an object parked on a stack or in a
 //! container while its real pixels on the table go unexplained; a stack's order turned
 //! over). So once settled, each graph one move away ([`hypotheses::neighbours`]) starts from
-//! the MAP's best particle — the objects the move leaves in place keep their poses, the moved
-//! ones are drawn afresh from the observed points (where the image shows them) — and runs a
-//! short local search of its own. Neighbours whose best particle beats the MAP's best, or
-//! comes within a few tempered log-units of it (the image cannot tell them apart), enter the
-//! belief, to be weighed against it by evidence like any graph.
+//! the MAP's best particle — the objects the move leaves in place keep their poses; the moved
+//! ones, in half the particles, stay where they stood in the world (a stack turned over keeps
+//! its column, an object dropped from a stack lands below where it was), in the others are
+//! drawn afresh from the observed points (where the image shows them), and what they rested on
+//! or in is drawn afresh too in a quarter (a container that held a moved object was placed to
+//! explain it) — and runs a short local search of its own. Neighbours whose best particle
+//! beats the MAP's best, or comes within a few tempered log-units of it (the image cannot tell
+//! them apart), enter the belief, to be weighed against it by evidence like any graph.
 //!
 //! [`hypotheses::neighbours`]: super::hypotheses::neighbours
 
-use super::hypotheses::Structure;
+use super::hypotheses::{swapped, Parent, Structure};
 use super::initialize::{redraw_object, ObservedPoints};
 use super::likelihood::Likelihood;
 use super::model::{FilterConfig, Model};
 use super::{diffuse, Particle};
+use crate::scene::Pose2;
+use nalgebra::{Isometry3, Point3};
 use rand::rngs::ChaCha8Rng;
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
 /// Neighbours entering the belief at most per search.
@@ -30,7 +35,9 @@ const ENTRANTS: usize = 3;
 const PARTICLES: usize = 24;
 
 /// Diffusion steps of a local search (metres): coarse to fine, one round each.
-const STEPS: [f64; 4] = [0.006, 0.004, 0.002, 0.001];
+const STEPS: [f64; 10] = [
+    0.008, 0.006, 0.005, 0.004, 0.003, 0.002, 0.0015, 0.001, 0.001, 0.0005,
+];
 
 /// Renders and scores particles of `structure` against the observation (in parallel); a sample
 /// that is not admissible scores −∞.
@@ -99,8 +106,9 @@ impl Search<'_> {
         found
     }
 
-    /// A short search of `candidate`'s poses from `best` (a particle of `from`): the objects
-    /// whose parent changed drawn afresh, then rounds of keeping the better half and diffusing.
+    /// A short search of `candidate`'s poses from `best` (a particle of `from`): the moved
+    /// objects started from where they stood or drawn afresh ([`Search::starts`]), then rounds
+    /// of keeping the better half and diffusing.
     fn local_search(
         &self,
         from: &Structure,
@@ -109,30 +117,7 @@ impl Search<'_> {
         seed: u64,
     ) -> Vec<Particle> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let moved: Vec<usize> = candidate
-            .order()
-            .into_iter()
-            .filter(|i| candidate.parents[*i] != from.parents[*i])
-            .filter(|i| self.model.support(candidate.parents[*i]).is_some())
-            .collect();
-        let mut particles: Vec<Particle> = (0..PARTICLES)
-            .map(|_| {
-                let mut particle = best.clone();
-                for &i in &moved {
-                    redraw_object(
-                        &mut particle,
-                        candidate,
-                        self.model,
-                        i,
-                        self.config.initialization,
-                        self.config.estimate_yaw,
-                        self.points,
-                        &mut rng,
-                    );
-                }
-                particle
-            })
-            .collect();
+        let mut particles = self.starts(from, best, candidate, &mut rng);
         score_particles(self.model, self.likelihood, candidate, &mut particles);
         for sigma in STEPS {
             particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
@@ -158,5 +143,104 @@ impl Search<'_> {
         }
         particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
         particles
+    }
+
+    /// The local search's first particles, copies of `best` with the objects whose parent
+    /// changed placed anew: in even ones where they stood in the world (or, for two objects
+    /// trading places, where the other stood), in odd ones drawn from the observed points — in
+    /// every other odd one with what they rested on or in before drawn afresh too.
+    fn starts(
+        &self,
+        from: &Structure,
+        best: &Particle,
+        candidate: &Structure,
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Particle> {
+        let moved: Vec<usize> = candidate
+            .order()
+            .into_iter()
+            .filter(|i| candidate.parents[*i] != from.parents[*i])
+            .filter(|i| self.model.support(candidate.parents[*i]).is_some())
+            .collect();
+        let mut target = Vec::new();
+        self.model.world_poses(from, &best.poses, &mut target);
+        if let [a, b] = moved[..] {
+            if swapped(from, a, b) == *candidate {
+                target.swap(a, b);
+            }
+        }
+        let mut former: Vec<usize> = moved
+            .iter()
+            .filter_map(|i| match from.parents[*i] {
+                Parent::On(p) | Parent::In(p) => Some(p),
+                _ => None,
+            })
+            .filter(|p| !moved.contains(p))
+            .collect();
+        former.sort_unstable();
+        former.dedup();
+        (0..PARTICLES)
+            .map(|k| {
+                let mut particle = best.clone();
+                if k % 2 == 0 {
+                    for &i in &moved {
+                        self.keep_in_place(&mut particle, candidate, &target, i, rng);
+                    }
+                    return particle;
+                }
+                let mut redrawn = moved.clone();
+                if k % 4 == 1 {
+                    redrawn.extend(&former);
+                }
+                for i in candidate
+                    .order()
+                    .into_iter()
+                    .filter(|i| redrawn.contains(i))
+                {
+                    redraw_object(
+                        &mut particle,
+                        candidate,
+                        self.model,
+                        i,
+                        self.config.initialization,
+                        self.config.estimate_yaw,
+                        self.points,
+                        rng,
+                    );
+                }
+                particle
+            })
+            .collect()
+    }
+
+    /// Object `i`'s pose under `candidate` that puts it where `target` says it stood in the
+    /// world, on its new parent as placed so far, a few millimetres' jitter apart and kept
+    /// on the support.
+    fn keep_in_place(
+        &self,
+        particle: &mut Particle,
+        candidate: &Structure,
+        target: &[Option<Isometry3<f64>>],
+        i: usize,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let Some(old) = target[i] else { return };
+        let mut world = Vec::new();
+        self.model
+            .world_poses(candidate, &particle.poses, &mut world);
+        let Some(frame) = self.model.support_frame(candidate.parents[i], &world) else {
+            return;
+        };
+        let centre = old.translation.vector;
+        let local = frame.inverse_transform_point(&Point3::new(
+            centre.x,
+            centre.y,
+            frame.translation.vector.z,
+        ));
+        let jitter = |rng: &mut ChaCha8Rng| rng.random_range(-0.003..0.003);
+        let yaw = old.rotation.euler_angles().2 - frame.rotation.euler_angles().2;
+        let mut pose = Pose2::new(local.x + jitter(rng), local.y + jitter(rng), yaw);
+        self.model.clamp(i, candidate.parents[i], &mut pose);
+        particle.poses[i] = pose;
     }
 }
