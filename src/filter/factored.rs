@@ -207,6 +207,7 @@ impl FactoredBelief {
             break;
         }
         self.explore_hidden();
+        self.take_best_explored();
         self.record(start, &mut progress);
         self.estimate.clone().unwrap_or_else(|| self.combine())
     }
@@ -231,6 +232,21 @@ impl FactoredBelief {
                     self.assignment = candidate;
                 }
             }
+        }
+    }
+
+    /// The explored assignment of the highest evidence becomes the assignment: evaluating
+    /// groups moves the common temperature, so the search's running comparisons may have
+    /// kept one that, in the final units, another beats.
+    fn take_best_explored(&mut self) {
+        let best = self
+            .explored
+            .iter()
+            .map(|(_, a)| (self.evidence_of(a), a))
+            .max_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|(_, a)| a.clone());
+        if let Some(best) = best {
+            self.assignment = best;
         }
     }
 

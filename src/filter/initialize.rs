@@ -10,6 +10,9 @@ use crate::sensor::DepthImage;
 use nalgebra::Point3;
 use rand::{Rng, RngExt};
 
+/// Containers at most this tall (metres) are placed from the floor plateaus they show.
+const SHALLOW: f64 = 0.04;
+
 /// Readings above the table plane, in the world frame: what the data-driven start samples.
 #[derive(Clone, Debug)]
 pub struct ObservedPoints {
@@ -117,6 +120,35 @@ impl ObservedPoints {
             })
             .collect();
         (!fitting.is_empty()).then(|| fitting[rng.random_range(0..fitting.len())])
+    }
+
+    /// The points `rendered` (a hypothesis's depth image) does not explain: readings nearer
+    /// than it by more than 3σ of the Kinect's noise and 1 cm — where an object the hypothesis
+    /// lacks, or misplaces, is seen. `None` when fewer than 6 are.
+    pub fn unexplained(&self, rendered: &DepthImage, model: &Model) -> Option<ObservedPoints> {
+        let camera = model.renderer.camera();
+        let kinect = crate::sensor::KinectNoise::default();
+        let width = self.image.width() as usize;
+        let points: Vec<Point3<f64>> = self
+            .image
+            .data()
+            .iter()
+            .zip(rendered.data())
+            .enumerate()
+            .filter(|(_, (z, r))| {
+                let (z, r) = (**z as f64, **r as f64);
+                z > 0.0 && (r <= 0.0 || z < r - (3.0 * kinect.sigma(r)).max(0.01))
+            })
+            .map(|(index, (z, _))| {
+                camera.back_project((index % width) as f64, (index / width) as f64, *z as f64)
+            })
+            .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
+            .collect();
+        (points.len() >= 6).then(|| ObservedPoints {
+            points,
+            image: self.image.clone(),
+            plateaus: self.plateaus.clone(),
+        })
     }
 
     /// How many there are.
@@ -277,9 +309,12 @@ fn sample_pose<R: Rng>(
     if let (Initialization::DataDriven, Some(frame), Some(floor)) =
         (initialization, frame, model.geometries[i].cavity)
     {
-        // A container's floor, seen from above, is a low plateau: half the draws centre the
-        // container on one that fits in it, turned as its rectangle is.
-        if rng.random_bool(0.5) {
+        // A shallow container's floor, seen from above, is a low plateau: half the draws
+        // centre the container on one that fits in it, turned as its rectangle is. (A deep
+        // one's walls hide the near part of its floor: what is seen of it lies off-centre, and
+        // its rim is the better cue.)
+        let shallow = model.geometries[i].size.z <= SHALLOW;
+        if shallow && rng.random_bool(0.5) {
             if let Some(plateau) = points.plateau_within(floor.area.half, rng) {
                 let jitter = |rng: &mut R| rng.random_range(-0.01..0.01);
                 let centre = Point3::new(

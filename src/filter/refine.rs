@@ -147,8 +147,10 @@ impl Search<'_> {
 
     /// The local search's first particles, copies of `best` with the objects whose parent
     /// changed placed anew: in even ones where they stood in the world (or, for two objects
-    /// trading places, where the other stood), in odd ones drawn from the observed points — in
-    /// every other odd one with what they rested on or in before drawn afresh too.
+    /// trading places, where the other stood); in odd ones drawn from the observed points — in
+    /// every other odd one with what they rested on or in before drawn afresh too, in the rest
+    /// from the points `best` leaves unexplained (where a moved object is seen and `best` has
+    /// nothing).
     fn starts(
         &self,
         from: &Structure,
@@ -179,6 +181,8 @@ impl Search<'_> {
             .collect();
         former.sort_unstable();
         former.dedup();
+        let rendered = self.model.render_poses(from, &best.poses);
+        let unexplained = self.points.unexplained(rendered.depth(), self.model);
         (0..PARTICLES)
             .map(|k| {
                 let mut particle = best.clone();
@@ -189,8 +193,11 @@ impl Search<'_> {
                     return particle;
                 }
                 let mut redrawn = moved.clone();
+                let mut points = self.points;
                 if k % 4 == 1 {
                     redrawn.extend(&former);
+                } else if let Some(unexplained) = &unexplained {
+                    points = unexplained;
                 }
                 for i in candidate
                     .order()
@@ -204,7 +211,7 @@ impl Search<'_> {
                         i,
                         self.config.initialization,
                         self.config.estimate_yaw,
-                        self.points,
+                        points,
                         rng,
                     );
                 }
