@@ -9,19 +9,25 @@
 ;; the surface it rests on (the parent's top, or a container's inner floor), axes as the parent's.
 ;; No action reads them: poses matter to perception, not to the symbolic plan, so
 ;; `apf scene PROBLEM --symbolic` drops them for planners without numbers.
+;;
+;; A `thing` is the table or an item. The domain uses no `(either ...)` type, so readers without
+;; it (Unified Planning's) take it: `on`'s parent is typed `thing`, and that it is the table or
+;; a solid, never a container (items go `in` one), is checked by `apf scene` and kept by every
+;; action (place-on takes a solid). docs/unified-planning.md says more.
 (define (domain tabletop)
   (:requirements :typing :negative-preconditions :equality :existential-preconditions
                  :conditional-effects :numeric-fluents)
   (:types
-    table robot shape item - object
+    robot shape thing - object
+    table item - thing
     solid container - item)
   (:predicates
-    (on ?x - item ?y - (either table solid))
+    (on ?x - item ?y - thing)
     (in ?x - item ?c - container)
     (has ?r - robot ?x - item)
     (clear ?x - item)
     (handempty ?r - robot)
-    (geometry ?x - (either table item) ?g - shape))
+    (geometry ?x - thing ?g - shape))
   (:functions
     (x ?o - item)
     (y ?o - item)

@@ -1,9 +1,12 @@
-"""The Unified Planning engine: `OneshotPlanner(name="apf")` on a problem built in Python, and
-on benchmark tasks beside up-fast-downward (the same plan cost)."""
+"""The Unified Planning engine: `OneshotPlanner(name="apf")` on a problem built in Python, on
+benchmark tasks beside up-fast-downward (the same plan cost), and on the tabletop domain read by
+UP's PDDL reader with the problems apf writes."""
 
 import os
+import warnings
 from pathlib import Path
 
+import numpy
 import pytest
 
 up = pytest.importorskip("unified_planning")
@@ -114,3 +117,77 @@ def test_the_same_plan_cost_as_fast_downward(domain, task):
     # up-fast-downward reports its optimal configuration's plans as SOLVED_SATISFICING.
     assert theirs.status in (Status.SOLVED_OPTIMALLY, Status.SOLVED_SATISFICING)
     assert cost(ours.plan) == cost(theirs.plan)
+
+
+# The tabletop domain (docs/unified-planning.md): UP's reader takes it with the problems apf
+# writes once it accepts the object `table` of type `table`.
+TABLETOP = REPO / "domains" / "tabletop.pddl"
+SCENES = sorted((REPO / "problems").glob("*.pddl"))
+TOWER = REPO / "problems" / "cluttered-tower-of-colgate.pddl"
+
+
+@pytest.fixture
+def names_shared_with_types():
+    """UP refuses an object named like a type unless `error_used_name` is off; it then warns."""
+    environment = get_environment()
+    before = environment.error_used_name
+    environment.error_used_name = False
+    yield
+    environment.error_used_name = before
+
+
+def read_tabletop(problem: str, folder: Path):
+    path = folder / "problem.pddl"
+    path.write_text(problem)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Name table already defined")
+        return PDDLReader().parse_problem(str(TABLETOP), str(path))
+
+
+def plan_text(plan) -> str:
+    """The plan in apf's names (UP keeps the names it read)."""
+    return "\n".join(
+        f"({step.action.name} {' '.join(str(p) for p in step.actual_parameters)})"
+        for step in plan.actions
+    )
+
+
+def solve_tabletop(problem_text: str, folder: Path) -> float:
+    """Reads a tabletop problem with UP, solves it with apf's engine and up-fast-downward, checks
+    both plans on apf's own files and returns the cost they share."""
+    problem = read_tabletop(problem_text, folder)
+    assert not any("either" in str(t) for t in problem.user_types)
+    with OneshotPlanner(name="apf") as planner:
+        ours = planner.solve(problem, timeout=120)
+    assert ours.status == Status.SOLVED_OPTIMALLY, ours.log_messages
+    with PlanValidator(problem_kind=problem.kind) as validator:
+        assert validator.validate(problem, ours.plan)
+    verdict = apf.validate(str(TABLETOP), problem_text, plan_text(ours.plan))
+    assert verdict.valid, verdict.fault
+    # Through UP or not, apf finds the same optimal cost.
+    assert verdict.cost == apf.plan(str(TABLETOP), problem_text).cost
+    with OneshotPlanner(name="fast-downward-opt") as planner:
+        theirs = planner.solve(problem, timeout=120)
+    assert theirs.status in (Status.SOLVED_OPTIMALLY, Status.SOLVED_SATISFICING)
+    their_verdict = apf.validate(str(TABLETOP), problem_text, plan_text(theirs.plan))
+    assert their_verdict.valid, their_verdict.fault
+    assert their_verdict.cost == verdict.cost
+    return verdict.cost
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=[s.stem for s in SCENES])
+def test_up_reads_and_plans_the_scenes_apf_writes(scene, names_shared_with_types, tmp_path):
+    written = apf.Scene.read(str(scene)).write()
+    cost = solve_tabletop(written, tmp_path)
+    assert cost == apf.plan(str(TABLETOP), str(scene)).cost
+
+
+def test_up_reads_and_plans_an_estimates_problem(names_shared_with_types, tmp_path):
+    depth = numpy.array(apf.Scene.read(str(TOWER)).render_depth(seed=3), dtype=numpy.uint16)
+    estimate = apf.estimate(depth, ["block1", "block2", "colgate"], seed=1)
+    # The estimate's problem has no goal; give it the tower's.
+    goal = "(:goal (and (on block1 table) (on colgate block1) (on block2 colgate)))"
+    problem = estimate.pddl.replace("(:goal (and))", goal)
+    assert goal in problem, estimate.pddl
+    assert solve_tabletop(problem, tmp_path) == 6
+
