@@ -175,7 +175,11 @@ fn plan(
         ..Options::default()
     };
     let solution = solve(&domain, &problem, &options).map_err(|error| match error {
-        PlannerError::Ground(apf_pddl::ground::GroundError::Unsupported(_))
+        // A cost that is not a whole number is a construct apf lacks, as Fast Downward does.
+        PlannerError::Ground(
+            apf_pddl::ground::GroundError::Unsupported(_)
+            | apf_pddl::ground::GroundError::BadCost { .. },
+        )
         | PlannerError::Heuristic(_) => UnsupportedError::new_err(error.to_string()),
         PlannerError::Ground(_) => InputError::new_err(error.to_string()),
     })?;

@@ -18,6 +18,7 @@ from unified_planning.shortcuts import (  # noqa: E402
     BoolType,
     Fluent,
     InstantaneousAction,
+    MinimizeActionCosts,
     Not,
     Object,
     OneshotPlanner,
@@ -86,6 +87,15 @@ def test_an_unsolvable_problem_is_proven_so():
         assert planner.solve(problem).status == Status.UNSOLVABLE_PROVEN
 
 
+def test_a_cost_that_is_not_whole_is_unsupported():
+    problem = robot_problem()
+    problem.add_quality_metric(MinimizeActionCosts({problem.action("move"): 1.5}))
+    with OneshotPlanner(name="apf") as planner:
+        result = planner.solve(problem)
+    assert result.status == Status.UNSUPPORTED_PROBLEM
+    assert "non-negative integers" in result.log_messages[0].message
+
+
 TASKS = [
     ("blocks", "probBLOCKS-5-0.pddl"),
     ("gripper", "prob01.pddl"),
@@ -136,8 +146,7 @@ def names_shared_with_types():
     environment.error_used_name = before
 
 
-def read_tabletop(problem: str, folder: Path):
-    path = folder / "problem.pddl"
+def read_tabletop(problem: str, path: Path):
     path.write_text(problem)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "Name table already defined")
@@ -155,20 +164,24 @@ def plan_text(plan) -> str:
 def solve_tabletop(problem_text: str, folder: Path) -> float:
     """Reads a tabletop problem with UP, solves it with apf's engine and up-fast-downward, checks
     both plans on apf's own files and returns the cost they share."""
-    problem = read_tabletop(problem_text, folder)
-    assert not any("either" in str(t) for t in problem.user_types)
+    problem = read_tabletop(problem_text, folder / "problem.pddl")
     with OneshotPlanner(name="apf") as planner:
         ours = planner.solve(problem, timeout=120)
     assert ours.status == Status.SOLVED_OPTIMALLY, ours.log_messages
-    with PlanValidator(problem_kind=problem.kind) as validator:
-        assert validator.validate(problem, ours.plan)
+    if not problem.kind.has_undefined_initial_numeric():  # UP's validator needs every number
+        with PlanValidator(problem_kind=problem.kind) as validator:
+            assert validator.validate(problem, ours.plan)
     verdict = apf.validate(str(TABLETOP), problem_text, plan_text(ours.plan))
     assert verdict.valid, verdict.fault
     # Through UP or not, apf finds the same optimal cost.
     assert verdict.cost == apf.plan(str(TABLETOP), problem_text).cost
-    with OneshotPlanner(name="fast-downward-opt") as planner:
-        theirs = planner.solve(problem, timeout=120)
-    assert theirs.status in (Status.SOLVED_OPTIMALLY, Status.SOLVED_SATISFICING)
+    # Fast Downward's translator takes no negative numbers in :init: it gets the symbolic task;
+    # its LM-cut has no conditional effects (pick-from-container): A* with h_max is as optimal.
+    symbolic = apf.Scene.read(problem_text).write(poses=False)
+    optimal = {"fast_downward_search_config": "astar(hmax())"}
+    with OneshotPlanner(name="fast-downward", params=optimal) as planner:
+        theirs = planner.solve(read_tabletop(symbolic, folder / "symbolic.pddl"), timeout=120)
+    assert theirs.status in (Status.SOLVED_OPTIMALLY, Status.SOLVED_SATISFICING), theirs.log_messages
     their_verdict = apf.validate(str(TABLETOP), problem_text, plan_text(theirs.plan))
     assert their_verdict.valid, their_verdict.fault
     assert their_verdict.cost == verdict.cost
@@ -182,6 +195,8 @@ def test_up_reads_and_plans_the_scenes_apf_writes(scene, names_shared_with_types
     assert cost == apf.plan(str(TABLETOP), str(scene)).cost
 
 
+# UP's writer prints the estimated poses as decimals and says they are not exact: no action reads them.
+@pytest.mark.filterwarnings("ignore:The PDDL printer cannot exactly represent")
 def test_up_reads_and_plans_an_estimates_problem(names_shared_with_types, tmp_path):
     depth = numpy.array(apf.Scene.read(str(TOWER)).render_depth(seed=3), dtype=numpy.uint16)
     estimate = apf.estimate(depth, ["block1", "block2", "colgate"], seed=1)

@@ -99,7 +99,13 @@ class ApfPlanner(Engine, OneshotPlannerMixin):
         kind.set_quality_metrics("ACTIONS_COST")
         kind.set_actions_cost_kind("STATIC_FLUENTS_IN_ACTIONS_COST")
         kind.set_actions_cost_kind("INT_NUMBERS_IN_ACTIONS_COST")
+        # Unified Planning reads every PDDL number as real (the IPC's integer costs included);
+        # apf plans whole non-negative costs and reports others as UNSUPPORTED_PROBLEM.
+        kind.set_actions_cost_kind("REAL_NUMBERS_IN_ACTIONS_COST")
         kind.set_quality_metrics("PLAN_LENGTH")
+        # Numbers apf's planner never reads (an estimate's poses without yaw): an action cost
+        # without a value is refused as unsupported.
+        kind.set_initial_state("UNDEFINED_INITIAL_NUMERIC")
         return kind
 
     @staticmethod

@@ -462,7 +462,7 @@ fn estimate_page(
         .enumerate()
         .map(|(k, graph)| {
             vec![
-                graph.class.to_string(),
+                apf::report::graph_label(&graph.class.to_string()).to_string(),
                 format!("{:.4}", graph.probability),
                 if k == 0 { "MAP".into() } else { String::new() },
             ]

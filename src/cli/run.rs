@@ -283,7 +283,7 @@ impl Log {
             lines.push(format!(
                 "step {}: estimated graph {}",
                 record.step,
-                graph.strip_suffix(" | absent: ").unwrap_or(graph)
+                apf::report::graph_label(graph)
             ));
             self.graph = Some(record.estimate.clone());
         }

@@ -8,8 +8,8 @@ use apf::eval::agent::TrialResult;
 use apf::geometry::GeometryDb;
 use apf::render::Renderer;
 use apf::report::{
-    height_figure, object_outlines, timeline_figure, write_picture, Block, Outline, Page, Picture,
-    TimelineStep,
+    graph_label, height_figure, object_outlines, timeline_figure, write_picture, Block, Outline,
+    Page, Picture, TimelineStep,
 };
 use apf::scene::{read_scene, Scene};
 use apf::sensor::{Camera, DepthImage};
@@ -170,17 +170,27 @@ impl Report<'_> {
         .map_err(CliError::output)?;
         let observed = self.write_png(&format!("step-{n:02}-observed.png"), observed)?;
         let estimate = self.write_png(&format!("step-{n:02}-estimate.png"), estimate)?;
-        let mut hypotheses = vec![vec![
-            record.estimate.clone(),
-            format!("{:.4}", record.probability),
-            "MAP".into(),
-        ]];
-        hypotheses.extend(
-            record
-                .alternatives
-                .iter()
-                .map(|(class, p, _)| vec![class.clone(), format!("{p:.4}"), String::new()]),
-        );
+        // The alternatives are the posterior's head, the MAP graph first where it is there.
+        let row = |class: &str, p: f64| {
+            let mark = if class == record.estimate { "MAP" } else { "" };
+            vec![
+                graph_label(class).to_string(),
+                format!("{p:.4}"),
+                mark.into(),
+            ]
+        };
+        let mut hypotheses: Vec<_> = record
+            .alternatives
+            .iter()
+            .map(|(class, p, _)| row(class, *p))
+            .collect();
+        if !record
+            .alternatives
+            .iter()
+            .any(|(c, ..)| *c == record.estimate)
+        {
+            hypotheses.insert(0, row(&record.estimate, record.probability));
+        }
         let action = match (&record.action, record.action_succeeded) {
             (Some(action), Some(false)) => format!("action: {action} (failed)"),
             (Some(action), _) => format!("action: {action}"),

@@ -21,3 +21,14 @@ pub use plot::{convergence_plot, write as write_picture, PlotError, Thresholds};
 pub use reliability::reliability_diagram;
 pub use scene::{ObjectReport, SceneReport, WorldPose};
 pub use tree::scene_tree;
+
+/// A graph class as people read it: without the empty ` | absent: ` list the class key ends in
+/// when every object is present.
+///
+/// ```
+/// assert_eq!(apf::report::graph_label("table: block-6cm[] | absent: "), "table: block-6cm[]");
+/// assert_eq!(apf::report::graph_label("table: [] | absent: can"), "table: [] | absent: can");
+/// ```
+pub fn graph_label(class: &str) -> &str {
+    class.strip_suffix(" | absent: ").unwrap_or(class)
+}
