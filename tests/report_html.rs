@@ -93,6 +93,9 @@ fn the_demo_report_is_one_self_contained_page_that_a_browser_shows() {
         "{dom:.400}"
     );
     assert_eq!(dom.matches("<table class=\"hypotheses\">").count(), steps);
+    // One MAP row a step, and no empty `| absent:` list after the graphs.
+    assert_eq!(dom.matches("<td>MAP</td>").count(), steps, "{dom}");
+    assert!(!dom.contains("| absent: </td>"), "{dom}");
     assert!(dom.contains("<table class=\"plan\">"));
     assert!(dom.contains("action: (pick-from-"), "the first action");
     assert!(dom.contains("goal in the ground truth: reached"));
