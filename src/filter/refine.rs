@@ -35,9 +35,7 @@ const ENTRANTS: usize = 3;
 const PARTICLES: usize = 24;
 
 /// Diffusion steps of a local search (metres): coarse to fine, one round each.
-const STEPS: [f64; 10] = [
-    0.008, 0.006, 0.005, 0.004, 0.003, 0.002, 0.0015, 0.001, 0.001, 0.0005,
-];
+const STEPS: [f64; 4] = [0.006, 0.004, 0.002, 0.001];
 
 /// Renders and scores particles of `structure` against the observation (in parallel); a sample
 /// that is not admissible scores −∞.
@@ -188,7 +186,9 @@ impl Search<'_> {
                 let mut particle = best.clone();
                 if k % 2 == 0 {
                     for &i in &moved {
-                        self.keep_in_place(&mut particle, candidate, &target, i, rng);
+                        if !self.keep_in_place(&mut particle, candidate, &target, i, rng) {
+                            self.redraw(&mut particle, candidate, i, self.points, rng);
+                        }
                     }
                     return particle;
                 }
@@ -204,25 +204,38 @@ impl Search<'_> {
                     .into_iter()
                     .filter(|i| redrawn.contains(i))
                 {
-                    redraw_object(
-                        &mut particle,
-                        candidate,
-                        self.model,
-                        i,
-                        self.config.initialization,
-                        self.config.estimate_yaw,
-                        points,
-                        rng,
-                    );
+                    self.redraw(&mut particle, candidate, i, points, rng);
                 }
                 particle
             })
             .collect()
     }
 
+    /// Object `i` of `particle` drawn afresh from `points`.
+    fn redraw(
+        &self,
+        particle: &mut Particle,
+        candidate: &Structure,
+        i: usize,
+        points: &ObservedPoints,
+        rng: &mut ChaCha8Rng,
+    ) {
+        redraw_object(
+            particle,
+            candidate,
+            self.model,
+            i,
+            self.config.initialization,
+            self.config.estimate_yaw,
+            points,
+            rng,
+        );
+    }
+
     /// Object `i`'s pose under `candidate` that puts it where `target` says it stood in the
     /// world, on its new parent as placed so far, a few millimetres' jitter apart and kept
-    /// on the support.
+    /// on the support; `false` (the pose untouched) where it stood nowhere (an optional object
+    /// added) or its new parent has no frame.
     fn keep_in_place(
         &self,
         particle: &mut Particle,
@@ -230,13 +243,13 @@ impl Search<'_> {
         target: &[Option<Isometry3<f64>>],
         i: usize,
         rng: &mut ChaCha8Rng,
-    ) {
-        let Some(old) = target[i] else { return };
+    ) -> bool {
+        let Some(old) = target[i] else { return false };
         let mut world = Vec::new();
         self.model
             .world_poses(candidate, &particle.poses, &mut world);
         let Some(frame) = self.model.support_frame(candidate.parents[i], &world) else {
-            return;
+            return false;
         };
         let centre = old.translation.vector;
         let local = frame.inverse_transform_point(&Point3::new(
@@ -249,5 +262,6 @@ impl Search<'_> {
         let mut pose = Pose2::new(local.x + jitter(rng), local.y + jitter(rng), yaw);
         self.model.clamp(i, candidate.parents[i], &mut pose);
         particle.poses[i] = pose;
+        true
     }
 }
