@@ -97,6 +97,7 @@ fn main() {
                         "succeeded": result.succeeded(), "minimal": result.minimal(),
                         "actions": result.outcome.actions, "fewest": result.fewest_actions,
                         "replans": result.outcome.replans, "looks": result.outcome.looks,
+                        "runner_up_looks": result.outcome.runner_up_looks,
                         "failures_noticed": result.outcome.failures_noticed,
                         "seconds": result.seconds, "stop": result.outcome.stop,
                         "message": result.outcome.message,
@@ -118,7 +119,7 @@ fn main() {
 
 fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u64) {
     println!("\n### {label}\n");
-    println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks | failures noticed | max time | stop |");
+    println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks (runner-up) | failures noticed | max time | stop |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for (scene, results) in scenes.iter().zip(per_task) {
         let count = |f: fn(&TrialResult) -> bool| results.iter().filter(|r| f(r)).count();
@@ -131,7 +132,7 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
             .map(|r| r.outcome.message.clone())
             .collect();
         println!(
-            "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} | {} | {:.1} s | {} |",
+            "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} ({}) | {} | {:.1} s | {} |",
             scene.name,
             scene.graph.object_count(),
             count(TrialResult::succeeded),
@@ -142,6 +143,10 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
                 .map_or("?".into(), |n| n.to_string()),
             results.iter().map(|r| r.outcome.replans).sum::<usize>(),
             results.iter().map(|r| r.outcome.looks).sum::<usize>(),
+            results
+                .iter()
+                .map(|r| r.outcome.runner_up_looks)
+                .sum::<usize>(),
             results
                 .iter()
                 .map(|r| r.outcome.failures_noticed)
@@ -156,12 +161,20 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
     let minimal = all.iter().filter(|r| r.minimal()).count();
     let mut times: Vec<f64> = all.iter().map(|r| r.seconds).collect();
     times.sort_by(f64::total_cmp);
+    let mut estimates: Vec<f64> = all
+        .iter()
+        .flat_map(|r| r.outcome.steps.iter().map(|s| s.estimation_seconds))
+        .collect();
+    estimates.sort_by(f64::total_cmp);
     println!(
-        "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s.**",
+        "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s; estimate per step (looks included) median {:.2} s, p90 {:.2} s, max {:.2} s.**",
         100.0 * reached as f64 / n as f64,
         100.0 * minimal as f64 / n as f64,
         quantile(&times, 0.5),
         quantile(&times, 0.9),
-        quantile(&times, 1.0)
+        quantile(&times, 1.0),
+        quantile(&estimates, 0.5),
+        quantile(&estimates, 0.9),
+        quantile(&estimates, 1.0)
     );
 }

@@ -8,7 +8,7 @@
 mod common;
 
 use apf::agent::AgentConfig;
-use apf::eval::agent::{task_scene, tasks, trial, TrialResult, MISFIT_TASK, TASKS};
+use apf::eval::agent::{task_scene, tasks, trial, TrialResult, CROWDED_TASK, MISFIT_TASK, TASKS};
 use apf::geometry::GeometryDb;
 use apf::pddl::parse_domain;
 use apf::scene::Scene;
@@ -217,7 +217,7 @@ fn run_reports_bad_input() {
 fn task(name: &str) -> Scene {
     let line = TASKS
         .lines()
-        .chain([MISFIT_TASK])
+        .chain([MISFIT_TASK, CROWDED_TASK])
         .find(|l| l.starts_with(&format!("{name} ")))
         .expect("a task of that name");
     task_scene(line, &GeometryDb::bundled()).expect("a scene")
@@ -272,29 +272,48 @@ fn a_placement_into_a_bowl_holding_an_object_lands_on_the_free_floor() {
 
 #[test]
 fn the_box_into_the_bowl_exits_1_at_once_naming_the_misfit() {
-    let database = GeometryDb::bundled();
-    let scene = task("colgate-in-bowl");
-    let dir = std::env::temp_dir().join(format!("apf-misfit-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join("colgate-in-bowl.pddl");
-    let problem = apf::scene::write_problem(&scene, &database, apf::scene::PoseFluents::Include);
-    std::fs::write(&path, apf::pddl::print_problem(&problem)).expect("written");
     let start = std::time::Instant::now();
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_apf"))
-        .arg("run")
-        .arg(&path)
-        .output()
-        .expect("apf runs");
+    let (code, stdout) = apf_run("colgate-in-bowl");
     let seconds = start.elapsed().as_secs_f64();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert_eq!(output.status.code(), Some(1), "{stdout}");
+    assert_eq!(code, Some(1), "{stdout}");
     assert!(seconds < 1.0, "{seconds:.2} s");
     assert!(
         stdout.contains("`colgate` does not fit in `bowl`") && stdout.contains("19.0 x 4.5 cm"),
         "{stdout}"
     );
     assert!(stdout.contains("0 actions"), "{stdout}");
+}
+
+/// `apf run` on a task's scene, written as a problem file: its exit code and stdout.
+fn apf_run(name: &str) -> (Option<i32>, String) {
+    let database = GeometryDb::bundled();
+    let scene = task(name);
+    let dir = std::env::temp_dir().join(format!("apf-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(format!("{name}.pddl"));
+    let problem = apf::scene::write_problem(&scene, &database, apf::scene::PoseFluents::Include);
+    std::fs::write(&path, apf::pddl::print_problem(&problem)).expect("written");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_apf"))
+        .arg("run")
+        .arg(&path)
+        .output()
+        .expect("apf runs");
     let _ = std::fs::remove_dir_all(&dir);
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+    )
+}
+
+#[test]
+fn a_bowl_whose_middle_is_taken_exits_1_naming_the_crowded_floor() {
+    let (code, stdout) = apf_run("crowded-bowl");
+    assert_eq!(code, Some(1), "{stdout}");
+    assert!(
+        stdout.contains("`b2` does not fit in `bowl`: no free spot on the floor"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("0 actions"), "{stdout}");
 }
 
 #[test]

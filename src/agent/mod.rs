@@ -13,6 +13,7 @@
 pub mod act;
 pub mod goal;
 pub mod identical;
+pub mod look;
 pub mod placement;
 mod replay;
 mod run;

@@ -7,6 +7,7 @@
 use super::act::{floor_spot, translate, Translated};
 use super::goal::{holds_up_to_identical, plan_up_to_identical, Planned};
 use super::identical::{classes, variants};
+use super::look::{runner_up, up_to_identical, Doubt};
 use super::placement::{fits_domain, misfit, pack, with_fits, Misfit};
 use super::world::{RobotAction, World};
 use crate::filter::predict::predict_structure;
@@ -54,6 +55,9 @@ pub struct AgentConfig {
     pub look_below: f64,
     /// Looks at most per step.
     pub max_looks: usize,
+    /// A runner-up graph at least this probable is planned from too; when its first action
+    /// differs from the MAP's (up to identical objects), the agent looks again.
+    pub runner_up_above: f64,
 }
 
 impl AgentConfig {
@@ -89,6 +93,7 @@ impl Default for AgentConfig {
             placement_spread: 0.004,
             look_below: 0.5,
             max_looks: 2,
+            runner_up_above: 0.1,
         }
     }
 }
@@ -110,6 +115,8 @@ pub struct StepRecord {
     pub iterations: usize,
     /// Times the agent looked again this step because the MAP was doubtful.
     pub looks: usize,
+    /// Why it looked again, one reason a look.
+    pub looked_because: Vec<String>,
     /// The MAP state as tabletop axioms.
     pub axioms: String,
     /// Whether the goal holds in the estimate (up to identical objects).
@@ -169,6 +176,8 @@ pub struct RunOutcome {
     pub replans: usize,
     /// Times the agent looked again before acting.
     pub looks: usize,
+    /// Of these, the looks because the runner-up graph would have changed the first action.
+    pub runner_up_looks: usize,
     /// Actions the agent noticed had failed.
     pub failures_noticed: usize,
     /// Every step.
@@ -295,7 +304,7 @@ impl<'a> Agent<'a> {
     /// Estimates, notices, plans and acts once.
     pub fn step(&mut self, world: &mut dyn World) -> Result<Turn, AgentError> {
         let mut events = world.events();
-        let (estimate, iterations, looks, estimation_seconds) = self.estimate(world)?;
+        let (estimate, iterations, looked_because, estimation_seconds) = self.estimate(world)?;
         events.extend(world.events());
         let scene = Scene {
             name: format!("step-{}", self.step),
@@ -316,7 +325,8 @@ impl<'a> Agent<'a> {
                 .collect(),
             converged: estimate.converged,
             iterations,
-            looks,
+            looks: looked_because.len(),
+            looked_because,
             axioms: crate::pddl::print_problem(&problem),
             goal_holds: holds,
             noticed: None,
@@ -345,24 +355,27 @@ impl<'a> Agent<'a> {
         })
     }
 
-    /// The estimate, looking again (a new image, more iterations) while the MAP is doubtful: its
-    /// fit bad, or less probable than `look_below`.
+    /// The estimate, looking again (a new image, more iterations) while it is in doubt
+    /// ([`Agent::doubt`]); the reasons for the looks.
     fn estimate(
         &mut self,
         world: &mut dyn World,
-    ) -> Result<(Estimate, usize, usize, f64), AgentError> {
+    ) -> Result<(Estimate, usize, Vec<String>, f64), AgentError> {
         let start = Instant::now();
         let before = self.belief.history().len();
         let mut estimate = self.belief.run(|_| {});
-        let mut looks = 0;
-        let doubtful = |e: &Estimate| !e.fit.good || e.map_probability() < self.config.look_below;
-        while doubtful(&estimate) && looks < self.config.max_looks {
+        let mut looked_because = Vec::new();
+        while looked_because.len() < self.config.max_looks {
+            let Some(doubt) = self.doubt(&estimate) else {
+                break;
+            };
+            self.outcome.runner_up_looks += doubt.is_runner_up() as usize;
+            looked_because.push(doubt.to_string());
             self.observation = world.observe().downsampled(self.config.filter.downsample);
             self.belief
                 .update(None, self.observation.clone(), &self.held, false)?;
             let before = estimate.map_class().to_string();
             estimate = self.belief.run(|_| {});
-            looks += 1;
             // A confident reading that one more look left as it was will not change with more.
             let settled = estimate.map_class() == before
                 && estimate.map_probability() >= self.config.look_below;
@@ -371,14 +384,60 @@ impl<'a> Agent<'a> {
             }
         }
         let seconds = start.elapsed().as_secs_f64();
-        self.outcome.looks += looks;
+        self.outcome.looks += looked_because.len();
         self.outcome.estimation_seconds += seconds;
         Ok((
             estimate,
             self.belief.history().len() - before,
-            looks,
+            looked_because,
             seconds,
         ))
+    }
+
+    /// Why the estimate should not be acted on yet: its MAP improbable (below `look_below`),
+    /// its fit bad, or a runner-up graph probable enough (`runner_up_above`) whose own first
+    /// action differs from the MAP's up to identical objects.
+    fn doubt(&self, estimate: &Estimate) -> Option<Doubt> {
+        if !estimate.fit.good {
+            return Some(Doubt::BadFit);
+        }
+        if estimate.map_probability() < self.config.look_below {
+            return Some(Doubt::Improbable(estimate.map_probability()));
+        }
+        let (second, probability) = runner_up(
+            &self.belief,
+            estimate,
+            &self.config.filter,
+            self.config.runner_up_above,
+        )?;
+        let runner_up = self.first_action(&second)?;
+        let map = self.first_action(estimate)?;
+        (map != runner_up).then_some(Doubt::RunnerUp {
+            probability,
+            map,
+            runner_up,
+        })
+    }
+
+    /// What the agent would do first were `estimate` the truth, up to identical objects:
+    /// `Some(None)` to stop (the goal holds), `None` when no plan reaches the goal.
+    fn first_action(&self, estimate: &Estimate) -> Option<Option<String>> {
+        let scene = Scene {
+            name: "look".into(),
+            graph: estimate.scene_graph(self.belief.model()),
+            goal: self.task.goal.clone(),
+        };
+        let problem = write_problem(&scene, self.database, PoseFluents::Include);
+        if holds_up_to_identical(&self.task.domain, &problem, &self.variants) {
+            return Some(None);
+        }
+        let (fits, _) = self.fits(estimate);
+        match plan_up_to_identical(&self.domain, &with_fits(&problem, &fits), &self.variants) {
+            Planned::Plan(plan) => plan
+                .first()
+                .map(|step| Some(up_to_identical(&step_text(step), &self.task.objects))),
+            Planned::Unreachable | Planned::Failed(_) => None,
+        }
     }
 
     fn decide_and_act(
@@ -637,6 +696,7 @@ impl RunOutcome {
             actions: 0,
             replans: 0,
             looks: 0,
+            runner_up_looks: 0,
             failures_noticed: 0,
             steps: Vec::new(),
             estimation_seconds: 0.0,

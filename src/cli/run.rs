@@ -288,6 +288,12 @@ impl Log {
             self.graph = Some(record.estimate.clone());
         }
         lines.push(step_line(record));
+        lines.extend(
+            record
+                .looked_because
+                .iter()
+                .map(|why| format!("  looked again: {why}")),
+        );
         lines.extend(record.noticed.iter().map(|n| format!("  noticed: {n}")));
         for event in &record.events {
             lines.push(format!("  world: {event}"));
@@ -391,12 +397,13 @@ fn print_summary(result: &TrialResult) {
         format!(" (failing: {})", result.failing_in_truth.join(" "))
     };
     outln!(
-        "goal in the ground truth: {}{failing}; {} actions ({} at least, identical objects interchangeable), {} replans, {} looks again, {} failures noticed; {:.2} s ({:.2} s estimating, {:.3} s planning)",
+        "goal in the ground truth: {}{failing}; {} actions ({} at least, identical objects interchangeable), {} replans, {} looks again ({} for the runner-up), {} failures noticed; {:.2} s ({:.2} s estimating, {:.3} s planning)",
         if result.goal_in_truth { "reached" } else { "NOT reached" },
         outcome.actions,
         result.fewest_actions.map_or("?".into(), |n| n.to_string()),
         outcome.replans,
         outcome.looks,
+        outcome.runner_up_looks,
         outcome.failures_noticed,
         result.seconds,
         outcome.estimation_seconds,
@@ -421,6 +428,7 @@ fn summary(scene: &Scene, options: &WorldOptions, result: &TrialResult) -> serde
         "fewest_actions": result.fewest_actions,
         "replans": result.outcome.replans,
         "looks": result.outcome.looks,
+        "runner_up_looks": result.outcome.runner_up_looks,
         "failures_noticed": result.outcome.failures_noticed,
         "seconds": result.seconds,
         "estimation_seconds": result.outcome.estimation_seconds,

@@ -194,6 +194,11 @@ six-objects-bowl | bowl:W@table,0.15,0.06 b1:B@bowl,-0.035,-0.035 b2:B@table,-0.
 pub const MISFIT_TASK: &str =
     "colgate-in-bowl | colgate:C@table,-0.1,0 bowl:W@table,0.12,0.02 b1:B@table,0.1,-0.1 | (in colgate bowl)";
 
+/// A second block for a bowl whose middle the first one blocks: no free spot is left beside it,
+/// and the agent does not repack (take the first out to put both at the edges).
+pub const CROWDED_TASK: &str =
+    "crowded-bowl | bowl:W@table,0.12,0.02 b1:B@bowl,0,0 b2:B@table,-0.12,0 | (in b1 bowl) (in b2 bowl)";
+
 /// Why a task line is not a scene.
 #[derive(Debug, thiserror::Error)]
 pub enum TaskError {
