@@ -10,6 +10,7 @@ use super::identical::{classes, variants};
 use super::look::{runner_up, up_to_identical, Doubt};
 use super::placement::{fits_domain, misfit, pack, with_fits, Misfit};
 use super::world::{RobotAction, World};
+use crate::filter::hypotheses::enumerate;
 use crate::filter::predict::predict_structure;
 use crate::filter::{
     Action, Belief, Destination, Estimate, FilterConfig, KnownObject, Model, ModelError, Parent,
@@ -55,6 +56,11 @@ pub struct AgentConfig {
     pub look_below: f64,
     /// Looks at most per step.
     pub max_looks: usize,
+    /// Particles for every plausible graph together: each graph gets the filter's
+    /// `particles_per_graph` or fewer (20 at least) so that a step's estimate stays cheap in
+    /// scenes of many graphs (a 6-object scene has about 400, 1,500 with an optional block; each
+    /// comes back with its own particles when the belief is brought in line after an action).
+    pub particle_budget: usize,
     /// A runner-up graph at least this probable is planned from too; when its first action
     /// differs from the MAP's (up to identical objects), the agent looks again.
     pub runner_up_above: f64,
@@ -94,6 +100,7 @@ impl Default for AgentConfig {
             look_below: 0.5,
             max_looks: 2,
             runner_up_above: 0.1,
+            particle_budget: 4000,
         }
     }
 }
@@ -272,7 +279,11 @@ impl<'a> Agent<'a> {
             config.filter.validity,
         )?;
         let observation = world.observe().downsampled(config.filter.downsample);
-        let belief = Belief::new(model, config.filter.clone(), observation.clone())?;
+        let filter = FilterConfig {
+            particles_per_graph: particles_per_graph(task, database, config),
+            ..config.filter.clone()
+        };
+        let belief = Belief::new(model, filter, observation.clone())?;
         let held = task
             .objects
             .iter()
@@ -371,9 +382,14 @@ impl<'a> Agent<'a> {
             };
             self.outcome.runner_up_looks += doubt.is_runner_up() as usize;
             looked_because.push(doubt.to_string());
+            // Nothing was done: the hypotheses stand, only the image is new. An estimate that
+            // does not explain the image is stuck (an object where another stands, one out of
+            // view): its particles start afresh from the new image.
             self.observation = world.observe().downsampled(self.config.filter.downsample);
-            self.belief
-                .update(None, self.observation.clone(), &self.held, false)?;
+            self.belief.observe(self.observation.clone())?;
+            if doubt == Doubt::BadFit {
+                self.belief.restart();
+            }
             let before = estimate.map_class().to_string();
             estimate = self.belief.run(|_| {});
             // A confident reading that one more look left as it was will not change with more.
@@ -719,6 +735,23 @@ impl RunOutcome {
         self.stop = stop;
         self.steps = steps;
     }
+}
+
+/// The particles each graph gets: the filter's `particles_per_graph`, or fewer where the task's
+/// plausible graphs would together hold more than the agent's `particle_budget` (20 a graph at
+/// least).
+fn particles_per_graph(task: &Task, database: &GeometryDb, config: &AgentConfig) -> usize {
+    let wanted = config.filter.particles_per_graph;
+    let Some(graphs) = enumerate(
+        &task.objects,
+        &task.robots,
+        database,
+        config.filter.enumeration_budget,
+    ) else {
+        return wanted;
+    };
+    let share = config.particle_budget / graphs.len().max(1);
+    wanted.min(share.max(20))
 }
 
 /// Why the goal can never be reached by any placement, before the robot moves: an object the
