@@ -2,7 +2,7 @@
 //! and the fewest actions that reach it — each the best over the goal's variants
 //! ([`super::identical::variants`]).
 
-use crate::pddl::ast::{Domain, Formula, Problem};
+use crate::pddl::ast::{Domain, Formula, Problem, Term};
 use crate::pddl::plan::{Plan, PlanStep};
 use crate::pddl::planner::{solve, Options};
 use crate::pddl::search::Outcome;
@@ -65,7 +65,7 @@ pub enum Planned {
 pub fn plan_up_to_identical(domain: &Domain, problem: &Problem, variants: &[Formula]) -> Planned {
     let mut best: Option<Vec<PlanStep>> = None;
     let mut failure = None;
-    for goal in variants {
+    for goal in variants.iter().filter(|g| declared(g, problem)) {
         let mut problem = problem.clone();
         problem.goal = goal.clone();
         match solve(domain, &problem, &Options::default()) {
@@ -95,6 +95,21 @@ pub fn plan_up_to_identical(domain: &Domain, problem: &Problem, variants: &[Form
         (None, Some(failure)) => Planned::Failed(failure),
         (None, None) => Planned::Unreachable,
     }
+}
+
+/// Whether every object `goal` names is declared in `problem`: a variant may name an optional
+/// object the estimate does not show, and cannot be reached then.
+fn declared(goal: &Formula, problem: &Problem) -> bool {
+    let all = std::cell::Cell::new(true);
+    goal.map_terms(&|t: &Term| {
+        if let Term::Constant(name) = t {
+            if !problem.objects.iter().any(|o| &o.item == name) {
+                all.set(false);
+            }
+        }
+        t.clone()
+    });
+    all.get()
 }
 
 /// The fewest actions that reach one of the goal variants, `None` when none can be reached.
