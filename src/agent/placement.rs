@@ -5,7 +5,7 @@
 //! static `fits` precondition), and a goal that needs an object in a container it cannot fit in
 //! is refused before the robot moves ([`Misfit`]).
 
-use crate::geometry::{Geometry, Rect2};
+use crate::geometry::{Geometry, Outline, Rect2};
 use crate::pddl::ast::{
     Atom, Domain, Formula, InitElement, Name, PredicateDeclaration, Problem, Span, Term,
 };
@@ -23,6 +23,10 @@ const STEP: f64 = 0.0025;
 pub struct Occupant {
     /// Its footprint's bounding rectangle in the floor's frame.
     pub outline: Rect2,
+    /// Its footprint's corners in the floor's frame (turned by its yaw).
+    pub corners: [Point2<f64>; 4],
+    /// Its round outline's centre and radius in the floor's frame, when it is round (a can).
+    pub disc: Option<(Point2<f64>, f64)>,
 }
 
 impl Occupant {
@@ -34,8 +38,20 @@ impl Occupant {
             half = half.sup(&(rotation * corner.coords).abs());
         }
         let centre = Point2::new(x, y) + rotation * geometry.footprint.centre.coords;
+        let corners = geometry
+            .footprint
+            .corners()
+            .map(|c| Point2::new(x, y) + rotation * c.coords);
+        let disc = match geometry.outline {
+            Outline::Disc { centre, radius } => {
+                Some((Point2::new(x, y) + rotation * centre.coords, radius))
+            }
+            Outline::Rect(_) => None,
+        };
         Occupant {
             outline: Rect2::new(centre, half),
+            corners,
+            disc,
         }
     }
 }
@@ -108,10 +124,10 @@ pub fn free_spot(
     for i in -nx..=nx {
         for j in -ny..=ny {
             let centre = Point2::new(i as f64 * STEP, j as f64 * STEP);
-            let outline = Rect2::new(centre + own.centre.coords, own.half);
+            let placed = Occupant::new(object, centre.x, centre.y, 0.0);
             let clearance = occupants
                 .iter()
-                .map(|o| gap(&outline, &o.outline))
+                .map(|o| gap(&placed, o))
                 .fold(f64::INFINITY, f64::min);
             if clearance < OBJECT_GAP {
                 continue;
@@ -128,14 +144,65 @@ pub fn free_spot(
     best.map(|(p, _)| p)
 }
 
-/// The gap between two axis-aligned rectangles (negative when they overlap).
-fn gap(a: &Rect2, b: &Rect2) -> f64 {
-    let d = (a.centre - b.centre).abs() - a.half - b.half;
-    if d.x > 0.0 && d.y > 0.0 {
-        d.norm()
-    } else {
-        d.x.max(d.y)
+/// The gap between two occupants' footprints (negative when they overlap), never more than the
+/// true distance: between round ones, their rims; between a round one and a rectangle, the rim
+/// and the rectangle's nearest edge; between rectangles, the largest gap between their shadows on
+/// their four edge directions. A block turned a little has a corner cut off its bounding box, and
+/// a can's rim curves away from it: the room there counts.
+fn gap(a: &Occupant, b: &Occupant) -> f64 {
+    match (a.disc, b.disc) {
+        (Some((p, r)), Some((q, s))) => (p - q).norm() - r - s,
+        (Some((p, r)), None) => distance(p, &b.corners) - r,
+        (None, Some((q, s))) => distance(q, &a.corners) - s,
+        (None, None) => shadow_gap(&a.corners, &b.corners),
     }
+}
+
+/// How far `point` lies outside the convex polygon `corners` (counter-clockwise), negative
+/// inside (by its distance to the nearest edge).
+fn distance(point: Point2<f64>, corners: &[Point2<f64>; 4]) -> f64 {
+    let edges = (0..4).map(|k| (corners[k], corners[(k + 1) % 4]));
+    let inside = edges
+        .clone()
+        .all(|(p, q)| (q - p).perp(&(point - p)) >= 0.0);
+    let nearest = edges
+        .map(|(p, q)| {
+            let edge = q - p;
+            let t = ((point - p).dot(&edge) / edge.norm_squared().max(1e-18)).clamp(0.0, 1.0);
+            (point - (p + edge * t)).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    if inside {
+        -nearest
+    } else {
+        nearest
+    }
+}
+
+/// The largest gap between two convex quadrilaterals' shadows on their edge directions.
+fn shadow_gap(a: &[Point2<f64>; 4], b: &[Point2<f64>; 4]) -> f64 {
+    let along = |p: Point2<f64>, q: Point2<f64>| (q - p).try_normalize(1e-12);
+    let axes = [
+        along(a[0], a[1]),
+        along(a[1], a[2]),
+        along(b[0], b[1]),
+        along(b[1], b[2]),
+    ];
+    let shadow = |corners: &[Point2<f64>; 4], axis: &Vector2<f64>| {
+        corners
+            .iter()
+            .map(|c| c.coords.dot(axis))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    axes.iter()
+        .flatten()
+        .map(|axis| {
+            let ((a0, a1), (b0, b1)) = (shadow(a, axis), shadow(b, axis));
+            (b0 - a1).max(a0 - b1)
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Whether all of `objects` fit together on `container`'s empty floor (the largest first, each
@@ -212,6 +279,45 @@ pub fn with_fits(problem: &Problem, pairs: &[(String, String)]) -> Problem {
 mod tests {
     use super::*;
     use crate::geometry::GeometryDb;
+
+    #[test]
+    fn a_turned_block_leaves_room_beside_its_cut_corner() {
+        let database = GeometryDb::bundled();
+        let (block, bowl) = (
+            database.get("block-6cm").expect("block"),
+            database.get("bowl-16cm").expect("bowl"),
+        );
+        // A block off the middle, turned 0.28 rad: its bounding box leaves no room for a second
+        // block, its real footprint does (the far corner).
+        let turned = Occupant::new(block, -0.033, -0.030, 0.28);
+        let spot = free_spot(block, bowl, &[turned], &[]).expect("a spot");
+        let placed = Occupant::new(block, spot.x, spot.y, 0.0);
+        assert!(gap(&placed, &turned) >= OBJECT_GAP);
+        assert!(spot.x > 0.0 && spot.y > 0.0, "{spot:?}");
+        // A true gap is never smaller than the one computed.
+        let apart = Occupant::new(block, 0.1, 0.0, 0.0);
+        let here = Occupant::new(block, 0.0, 0.0, 0.0);
+        assert!((gap(&here, &apart) - 0.04).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_can_fits_diagonally_beside_a_block_in_the_bowl() {
+        let database = GeometryDb::bundled();
+        let (block, can, bowl) = (
+            database.get("block-6cm").expect("block"),
+            database.get("can-330ml").expect("can"),
+            database.get("bowl-16cm").expect("bowl"),
+        );
+        let corner = Occupant::new(block, -0.035, -0.035, 0.0);
+        let spot = free_spot(can, bowl, &[corner], &[]).expect("a spot for the can");
+        let placed = Occupant::new(can, spot.x, spot.y, 0.0);
+        let rim = gap(&placed, &corner);
+        assert!(rim >= OBJECT_GAP, "{rim}");
+        // The rim's gap to the block's corner, as geometry gives it.
+        let (centre, radius) = placed.disc.expect("round");
+        let expected = (centre - Point2::new(-0.005, -0.005)).norm() - radius;
+        assert!((rim - expected).abs() < 1e-9, "{rim} vs {expected}");
+    }
 
     #[test]
     fn two_blocks_fit_in_the_bowl_and_the_toothpaste_box_does_not() {
