@@ -5,8 +5,9 @@
 //! what reaches the goal through zero-cost operators; the cut is the operators leading into the
 //! zone from what the state reaches without entering it. The cut is a disjunctive action
 //! landmark: add its cheapest cost to h and subtract that from every operator in it.
-//! An artificial goal operator (precondition: the goal) and an artificial initial fact (a
-//! precondition of every operator) make the goal and precondition-free operators uniform.
+//! An artificial goal operator (precondition: the goal) and an artificial initial fact (the
+//! precondition of operators that have none, as in Fast Downward) make the goal and
+//! precondition-free operators uniform.
 //! Like Fast Downward's, it refuses conditional effects and axioms.
 //!
 //! As in Fast Downward's `lm_cut_landmarks.cc`, h_max is computed once per state and then
@@ -16,10 +17,12 @@
 //! explored further.
 //!
 //! LM-cut's value depends on how ties between equally costly preconditions are broken. Here
-//! the choice function is canonical — the costliest precondition, the last in the operator's
-//! list among equals (the artificial initial fact comes last) — so the incremental update and [`LmCut::evaluate_recomputing`] (h_max
-//! recomputed from scratch after every cut, kept as the tests' oracle) give equal values.
-//! Evaluating allocates nothing.
+//! the choice function is canonical — the costliest precondition, the highest fact id (the
+//! last in the operator's sorted list) among equals — so the incremental update and
+//! [`LmCut::evaluate_recomputing`] (h_max recomputed from scratch after every cut, kept as the
+//! tests' oracle) give equal values. Evaluating allocates nothing; the first exploration of a
+//! state tracks supporters as preconditions are reached instead of reading every operator's
+//! preconditions again.
 
 use super::lists::{for_each_true, Lists};
 use super::queue::MonotoneQueue;
@@ -87,15 +90,11 @@ impl LmCut {
         let mut effects: Vec<Vec<u32>> = Vec::with_capacity(task.operators.len() + 1);
         let mut base_cost = Vec::with_capacity(task.operators.len() + 1);
         for op in &task.operators {
-            let mut precondition: Vec<u32> = op.precondition.iter().map(|f| f.0).collect();
-            precondition.push(init_fact);
-            preconditions.push(precondition);
+            preconditions.push(with_init_fact(op.precondition.iter().map(|f| f.0), init_fact));
             effects.push(op.add.iter().map(|f| f.0).collect());
             base_cost.push(op.cost);
         }
-        let mut goal: Vec<u32> = task.goal.iter().map(|f| f.0).collect();
-        goal.push(init_fact);
-        preconditions.push(goal);
+        preconditions.push(with_init_fact(task.goal.iter().map(|f| f.0), init_fact));
         effects.push(vec![goal_fact]);
         base_cost.push(0);
         let precondition = Lists::from_rows(preconditions.iter().map(Vec::as_slice));
@@ -195,9 +194,15 @@ impl LmCut {
     }
 
     /// h_max from scratch under the current costs, with each reached operator's supporter.
+    ///
+    /// The supporter is tracked as preconditions are reached, as in Fast Downward, so no
+    /// operator's preconditions are read twice: facts come out of the queue cheapest first, so
+    /// the last precondition reached is a costliest one, and among those reached at that cost
+    /// the highest id (the last in the sorted list) is kept — the choice function's rule.
     fn first_exploration(&mut self, state: &[u64]) {
         self.hmax.fill(INFINITE);
-        self.supporter.fill(NONE);
+        self.supporter.fill(0);
+        self.supporter_cost.fill(0);
         self.queue.clear();
         self.unsatisfied
             .copy_from_slice(&self.relaxed.precondition_count);
@@ -210,16 +215,27 @@ impl LmCut {
             if cost > self.hmax[fact as usize] {
                 continue;
             }
-            for slot in 0..self.relaxed.precondition_of.get(fact as usize).len() {
-                let op = self.relaxed.precondition_of.get(fact as usize)[slot] as usize;
+            for &op in self.relaxed.precondition_of.get(fact as usize) {
+                let op = op as usize;
+                // `cost` never falls below an earlier precondition's: it is a new maximum,
+                // or ties it.
+                if cost > self.supporter_cost[op] || fact > self.supporter[op] {
+                    self.supporter[op] = fact;
+                    self.supporter_cost[op] = cost;
+                }
                 self.unsatisfied[op] -= 1;
                 if self.unsatisfied[op] == 0 {
-                    self.choose_supporter(op);
-                    let reached = self.supporter_cost[op] + self.cost[op];
+                    let reached = cost + self.cost[op];
                     for &effect in self.relaxed.effect.get(op) {
                         Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
                     }
                 }
+            }
+        }
+        // Operators the state does not reach have no supporter (their partial one is stale).
+        for (supporter, &unsatisfied) in self.supporter.iter_mut().zip(&self.unsatisfied) {
+            if unsatisfied != 0 {
+                *supporter = NONE;
             }
         }
     }
@@ -309,6 +325,17 @@ impl LmCut {
             }
         }
     }
+}
+
+/// The precondition list, or the artificial initial fact alone where it is empty (as in Fast
+/// Downward: on every operator it would make the initial fact a precondition of all of them,
+/// and each exploration and each cut walk the whole operator set from it).
+fn with_init_fact(precondition: impl Iterator<Item = u32>, init_fact: u32) -> Vec<u32> {
+    let mut list: Vec<u32> = precondition.collect();
+    if list.is_empty() {
+        list.push(init_fact);
+    }
+    list
 }
 
 impl Heuristic for LmCut {

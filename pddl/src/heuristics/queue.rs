@@ -42,6 +42,11 @@ impl MonotoneQueue {
         if key >= self.buckets.len() {
             self.buckets.resize_with(key + 1, Vec::new);
         }
+        // Every bucket below `current` is empty; starting the scan at the smallest key pushed
+        // keeps a run that starts high (LM-cut's incremental updates) from scanning up to it.
+        if self.in_buckets == 0 || key < self.current {
+            self.current = key;
+        }
         self.buckets[key].push(item);
         self.in_buckets += 1;
     }
