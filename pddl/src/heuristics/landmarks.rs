@@ -11,8 +11,16 @@
 //! free operators, negative conditions ignored). Cycles of orderings are broken, so every
 //! landmark can be reached.
 //!
-//! Not done here (Fast Downward does them): landmarks from domain transition graphs, reasonable
-//! and natural orderings.
+//! Reasonable orderings follow (Hoffmann, Porteous & Sebastia 2004, as Fast Downward's
+//! `lm_reasonable_orders_hps` approximates them): B must not be achieved before A when A
+//! *interferes* with B — achieving A is impossible while B holds, because A and B are mutex,
+//! or because every achiever of A adds a fact mutex with B or deletes B. A goal landmark comes
+//! after every other fact landmark interfering with it; a landmark ordered greedy-necessarily
+//! before some C comes after C's other parents and their ancestors that interfere with it.
+//! Mutexes are the task's [mutex groups](Task::mutex_groups).
+//!
+//! Not done here (Fast Downward does them): landmarks from domain transition graphs and
+//! natural orderings.
 //!
 //! ```
 //! use apf_pddl::heuristics::landmarks::LandmarkGraph;
@@ -56,6 +64,9 @@ pub struct LandmarkGraph {
     pub children: Vec<Vec<u32>>,
     /// For each landmark, the operators that add one of its facts.
     pub achievers: Vec<Vec<OperatorId>>,
+    /// For each landmark, the fact landmarks ordered reasonably before it (see the
+    /// [module](self)); they may close cycles.
+    pub reasonable: Vec<Vec<u32>>,
 }
 
 /// The relaxed task landmark generation explores: one unary operator per effect group.
@@ -246,6 +257,7 @@ impl LandmarkGraph {
             }
         }
         graph.break_cycles();
+        graph.add_reasonable_orderings(&Interference::new(task));
         graph.achievers = graph
             .landmarks
             .iter()
@@ -331,6 +343,59 @@ impl LandmarkGraph {
         }
     }
 
+    /// Fills [`LandmarkGraph::reasonable`] (see the [module](self)).
+    fn add_reasonable_orderings(&mut self, interference: &Interference) {
+        let count = self.landmarks.len();
+        self.reasonable = vec![Vec::new(); count];
+        for node in 0..count {
+            let [after] = self.landmarks[node].facts[..] else {
+                continue;
+            };
+            let candidates: Vec<u32> = if self.landmarks[node].goal {
+                (0..count as u32).collect()
+            } else {
+                self.reasonable_candidates(node)
+            };
+            for other in candidates {
+                let [before] = self.landmarks[other as usize].facts[..] else {
+                    continue;
+                };
+                if other as usize != node
+                    && !self.parents[node].contains(&other)
+                    && interference.interferes(before, after)
+                {
+                    self.reasonable[node].push(other);
+                }
+            }
+        }
+    }
+
+    /// For a landmark ordered greedy-necessarily before some C: C's other parents and all
+    /// their ancestors, sorted.
+    fn reasonable_candidates(&self, node: usize) -> Vec<u32> {
+        let mut seen = vec![false; self.landmarks.len()];
+        let mut pending = Vec::new();
+        for &child in &self.children[node] {
+            for &parent in &self.parents[child as usize] {
+                if parent as usize != node && !seen[parent as usize] {
+                    seen[parent as usize] = true;
+                    pending.push(parent);
+                }
+            }
+        }
+        while let Some(landmark) = pending.pop() {
+            for &parent in &self.parents[landmark as usize] {
+                if !seen[parent as usize] {
+                    seen[parent as usize] = true;
+                    pending.push(parent);
+                }
+            }
+        }
+        (0..self.landmarks.len() as u32)
+            .filter(|&l| seen[l as usize])
+            .collect()
+    }
+
     /// Whether landmark `id` holds in `state`.
     #[inline]
     pub fn holds(&self, id: usize, state: &[u64]) -> bool {
@@ -338,5 +403,77 @@ impl LandmarkGraph {
             .facts
             .iter()
             .any(|&f| crate::task::holds(state, f))
+    }
+}
+
+/// The interference test of reasonable orderings, over the task's mutex groups.
+struct Interference<'t> {
+    task: &'t Task,
+    /// For each fact, the mutex groups it is in.
+    groups: Lists,
+    /// For each fact, the operators adding it (unconditionally or not).
+    achievers: Vec<Vec<u32>>,
+    /// Facts an axiom derives: their achievers share no effect.
+    derived: Vec<bool>,
+}
+
+impl<'t> Interference<'t> {
+    fn new(task: &'t Task) -> Self {
+        let facts = task.facts.len();
+        let rows: Vec<Vec<u32>> = task
+            .mutex_groups
+            .iter()
+            .map(|group| group.iter().map(|f| f.0).collect())
+            .collect();
+        let groups = Lists::from_rows(rows.iter().map(Vec::as_slice)).inverse(facts);
+        let mut achievers = vec![Vec::new(); facts];
+        for (index, op) in task.operators.iter().enumerate() {
+            let conditional = op.conditional.iter().flat_map(|effect| &effect.add);
+            for fact in op.add.iter().chain(conditional) {
+                if achievers[fact.index()].last() != Some(&(index as u32)) {
+                    achievers[fact.index()].push(index as u32);
+                }
+            }
+        }
+        let mut derived = vec![false; facts];
+        task.axioms
+            .iter()
+            .for_each(|axiom| derived[axiom.head.index()] = true);
+        Interference {
+            task,
+            groups,
+            achievers,
+            derived,
+        }
+    }
+
+    fn mutex(&self, a: FactId, b: FactId) -> bool {
+        let theirs = self.groups.get(b.index());
+        a != b
+            && self
+                .groups
+                .get(a.index())
+                .iter()
+                .any(|group| theirs.contains(group))
+    }
+
+    /// Whether achieving `a` is impossible while `b` holds: they are mutex, or every
+    /// achiever of `a` adds a fact mutex with `b` or deletes `b`.
+    fn interferes(&self, a: FactId, b: FactId) -> bool {
+        if self.mutex(a, b) {
+            return true;
+        }
+        let achievers = &self.achievers[a.index()];
+        if achievers.is_empty() || self.derived[a.index()] {
+            return false;
+        }
+        let op = |index: &u32| &self.task.operators[*index as usize];
+        let shared_delete = achievers.iter().all(|i| op(i).delete.contains(&b));
+        shared_delete
+            || op(&achievers[0]).add.iter().any(|&e| {
+                e != a
+                    && self.mutex(e, b)
+                    && achievers[1..].iter().all(|i| op(i).add.contains(&e))
+            })
     }
 }

@@ -1,16 +1,19 @@
 //! The landmark-count heuristic (Richter & Westphal's LAMA; Fast Downward's `lmcount`): how
-//! many landmarks ([`landmarks`](super::landmarks)) a state still has to reach, plus those
-//! reached that are needed again.
+//! many landmarks ([`landmarks`](super::landmarks)) are still *future* in a state.
 //!
-//! It is path-dependent. A landmark is *reached* in the initial state if it holds there, and in
-//! a successor if it was reached in the parent or holds now with every landmark ordered before
-//! it reached in the parent; a state reached along several paths keeps what all of them
-//! reached. A reached landmark is *needed again* when it does not hold and it is a goal or
-//! ordered greedy-necessarily before a landmark not yet reached. Each landmark counts 1, as in
-//! LAMA's unit-cost setting.
+//! It is path-dependent and progresses as Fast Downward's landmark status manager does. Each
+//! registered state keeps two sets: *past* landmarks (reached on every path to it so far) and
+//! *future* ones (still to be achieved). In the initial state a landmark is past if it holds,
+//! and future if it does not hold or something is ordered before it. Along a transition a
+//! landmark that was future stays future unless it holds now (and stays not past if it was
+//! not past); then a goal that does not hold is future, the parent of a greedy-necessary
+//! ordering whose child is not past is future unless it holds, and the child of a reasonable
+//! ordering whose parent is not past is future (it was achieved too early). A state reached
+//! along several paths keeps the intersection of the past sets and the union of the future
+//! ones. h is the number of future landmarks: each counts 1, as in LAMA's unit-cost setting.
 //!
-//! Preferred operators: the applicable operators achieving an *interesting* landmark — one not
-//! reached whose parents are all reached, or once all are reached, a goal needed again.
+//! Preferred operators: the applicable operators achieving a future landmark that does not
+//! hold and whose greedy-necessary parents are all past.
 //! Without path information ([`Heuristic::evaluate`]) a state counts as an initial state.
 
 use super::landmarks::LandmarkGraph;
@@ -21,11 +24,12 @@ use crate::task::{OperatorId, StateId, Task};
 pub struct LmCount<'t> {
     task: &'t Task,
     graph: LandmarkGraph,
-    /// Words of one reached set.
+    /// Words of one landmark set.
     words: usize,
-    /// Per registered state, its reached landmarks (`words` each).
-    reached: Vec<u64>,
+    /// Per registered state, its past then its future landmarks (`words` each).
+    status: Vec<u64>,
     known: Vec<bool>,
+    /// A past and a future set of scratch space.
     scratch: Vec<u64>,
     preferred: Vec<OperatorId>,
     use_preferred: bool,
@@ -34,6 +38,16 @@ pub struct LmCount<'t> {
 #[inline]
 fn bit(set: &[u64], index: usize) -> bool {
     set[index / 64] >> (index % 64) & 1 == 1
+}
+
+#[inline]
+fn set_bit(set: &mut [u64], index: usize, value: bool) {
+    let mask = 1 << (index % 64);
+    if value {
+        set[index / 64] |= mask;
+    } else {
+        set[index / 64] &= !mask;
+    }
 }
 
 impl<'t> LmCount<'t> {
@@ -45,9 +59,9 @@ impl<'t> LmCount<'t> {
             task,
             graph,
             words,
-            reached: Vec::new(),
+            status: Vec::new(),
             known: Vec::new(),
-            scratch: vec![0; words],
+            scratch: vec![0; 2 * words],
             preferred: Vec::new(),
             use_preferred: preferred,
         }
@@ -61,45 +75,84 @@ impl<'t> LmCount<'t> {
     fn slot(&mut self, id: StateId) -> usize {
         if id.index() >= self.known.len() {
             self.known.resize(id.index() + 1, false);
-            self.reached.resize((id.index() + 1) * self.words, 0);
+            self.status.resize((id.index() + 1) * 2 * self.words, 0);
         }
-        id.index() * self.words
+        id.index() * 2 * self.words
     }
 
-    /// Landmarks that hold in `state`, into `out`.
-    fn holding(&self, state: &[u64], out: &mut [u64]) {
-        out.fill(0);
+    /// The initial state's past and future sets, into `status`.
+    fn initial(&self, state: &[u64], status: &mut [u64]) {
+        let (past, future) = status.split_at_mut(self.words);
+        past.fill(0);
+        future.fill(0);
         for landmark in 0..self.graph.landmarks.len() {
-            if self.graph.holds(landmark, state) {
-                out[landmark / 64] |= 1 << (landmark % 64);
+            let holds = self.graph.holds(landmark, state);
+            let ordered = !self.graph.parents[landmark].is_empty()
+                || !self.graph.reasonable[landmark].is_empty();
+            set_bit(past, landmark, holds);
+            set_bit(future, landmark, !holds || ordered);
+        }
+    }
+
+    /// Progresses `status` (the child's sets so far: all past and none future when new) along
+    /// a transition from a state with `parent` sets into `state`.
+    fn progress(&self, parent: &[u64], state: &[u64], status: &mut [u64]) {
+        let graph = &self.graph;
+        let (parent_past, parent_future) = parent.split_at(self.words);
+        let (past, future) = status.split_at_mut(self.words);
+        for landmark in 0..graph.landmarks.len() {
+            if bit(parent_future, landmark)
+                && (bit(past, landmark) || !bit(future, landmark))
+                && !graph.holds(landmark, state)
+            {
+                set_bit(future, landmark, true);
+                if !bit(parent_past, landmark) {
+                    set_bit(past, landmark, false);
+                }
+            }
+        }
+        for landmark in 0..graph.landmarks.len() {
+            if graph.landmarks[landmark].goal
+                && !bit(future, landmark)
+                && !graph.holds(landmark, state)
+            {
+                set_bit(future, landmark, true);
+            }
+        }
+        for head in 0..graph.landmarks.len() {
+            if bit(past, head) {
+                continue;
+            }
+            for &tail in &graph.parents[head] {
+                let tail = tail as usize;
+                if !bit(future, tail) && !graph.holds(tail, state) {
+                    set_bit(future, tail, true);
+                }
+            }
+        }
+        for head in 0..graph.landmarks.len() {
+            if graph.reasonable[head]
+                .iter()
+                .any(|&tail| !bit(past, tail as usize))
+            {
+                set_bit(future, head, true);
             }
         }
     }
 
-    /// h and preferred operators for `state` with reached set `reached`.
-    fn count(&mut self, state: &[u64], reached: &[u64]) -> u64 {
-        let graph = &self.graph;
-        let mut h = 0;
-        let mut all_reached = true;
-        for landmark in 0..graph.landmarks.len() {
-            if !bit(reached, landmark) {
-                h += 1;
-                all_reached = false;
-            } else if self.needed_again(landmark, state, reached) {
-                h += 1;
-            }
-        }
+    /// h and preferred operators for `state` with sets `status`.
+    fn count(&mut self, state: &[u64], status: &[u64]) -> u64 {
+        let (past, future) = status.split_at(self.words);
+        let h = future.iter().map(|word| word.count_ones() as u64).sum();
         self.preferred.clear();
         if self.use_preferred {
+            let graph = &self.graph;
             for landmark in 0..graph.landmarks.len() {
-                let interesting = if all_reached {
-                    graph.landmarks[landmark].goal && !graph.holds(landmark, state)
-                } else {
-                    !bit(reached, landmark)
-                        && graph.parents[landmark]
-                            .iter()
-                            .all(|&p| bit(reached, p as usize))
-                };
+                let interesting = bit(future, landmark)
+                    && !graph.holds(landmark, state)
+                    && graph.parents[landmark]
+                        .iter()
+                        .all(|&p| bit(past, p as usize));
                 if !interesting {
                     continue;
                 }
@@ -115,23 +168,14 @@ impl<'t> LmCount<'t> {
         }
         h
     }
-
-    fn needed_again(&self, landmark: usize, state: &[u64], reached: &[u64]) -> bool {
-        let graph = &self.graph;
-        !graph.holds(landmark, state)
-            && (graph.landmarks[landmark].goal
-                || graph.children[landmark]
-                    .iter()
-                    .any(|&c| !bit(reached, c as usize)))
-    }
 }
 
 impl Heuristic for LmCount<'_> {
     fn evaluate(&mut self, state: &[u64]) -> Option<u64> {
-        let mut reached = std::mem::take(&mut self.scratch);
-        self.holding(state, &mut reached);
-        let h = self.count(state, &reached);
-        self.scratch = reached;
+        let mut status = std::mem::take(&mut self.scratch);
+        self.initial(state, &mut status);
+        let h = self.count(state, &status);
+        self.scratch = status;
         Some(h)
     }
 
@@ -140,20 +184,20 @@ impl Heuristic for LmCount<'_> {
         if !self.known[id.index()] {
             return self.evaluate(state);
         }
-        let mut reached = std::mem::take(&mut self.scratch);
-        reached.copy_from_slice(&self.reached[slot..slot + self.words]);
-        let h = self.count(state, &reached);
-        self.scratch = reached;
+        let mut status = std::mem::take(&mut self.scratch);
+        status.copy_from_slice(&self.status[slot..slot + 2 * self.words]);
+        let h = self.count(state, &status);
+        self.scratch = status;
         Some(h)
     }
 
     fn notify_initial(&mut self, id: StateId, state: &[u64]) {
         let slot = self.slot(id);
-        let mut reached = std::mem::take(&mut self.scratch);
-        self.holding(state, &mut reached);
-        self.reached[slot..slot + self.words].copy_from_slice(&reached);
+        let mut status = std::mem::take(&mut self.scratch);
+        self.initial(state, &mut status);
+        self.status[slot..slot + 2 * self.words].copy_from_slice(&status);
         self.known[id.index()] = true;
-        self.scratch = reached;
+        self.scratch = status;
     }
 
     fn notify_transition(
@@ -165,33 +209,26 @@ impl Heuristic for LmCount<'_> {
     ) {
         let parent_slot = self.slot(parent);
         let child_slot = self.slot(child);
-        if !self.known[parent.index()] {
+        if !self.known[parent.index()] || parent == child {
             return;
         }
-        let mut next = std::mem::take(&mut self.scratch);
-        next.copy_from_slice(&self.reached[parent_slot..parent_slot + self.words]);
-        let parent_reached = &self.reached[parent_slot..parent_slot + self.words];
-        for landmark in 0..self.graph.landmarks.len() {
-            if !bit(parent_reached, landmark)
-                && self.graph.holds(landmark, child_state)
-                && self.graph.parents[landmark]
-                    .iter()
-                    .all(|&p| bit(parent_reached, p as usize))
-            {
-                next[landmark / 64] |= 1 << (landmark % 64);
-            }
-        }
-        let child_reached = &mut self.reached[child_slot..child_slot + self.words];
+        let size = 2 * self.words;
+        let mut status = std::mem::take(&mut self.scratch);
         if self.known[child.index()] {
-            child_reached
-                .iter_mut()
-                .zip(&next)
-                .for_each(|(mine, new)| *mine &= new);
+            status.copy_from_slice(&self.status[child_slot..child_slot + size]);
         } else {
-            child_reached.copy_from_slice(&next);
-            self.known[child.index()] = true;
+            let (past, future) = status.split_at_mut(self.words);
+            past.fill(u64::MAX);
+            future.fill(0);
         }
-        self.scratch = next;
+        self.progress(
+            &self.status[parent_slot..parent_slot + size],
+            child_state,
+            &mut status,
+        );
+        self.status[child_slot..child_slot + size].copy_from_slice(&status);
+        self.known[child.index()] = true;
+        self.scratch = status;
     }
 
     fn preferred_operators(&self) -> &[OperatorId] {
