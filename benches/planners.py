@@ -109,7 +109,7 @@ def run(config, domain, problem, limit):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         try:
-            out = subprocess.run(args, cwd=work, env=env, capture_output=True, text=True, timeout=limit * 4 + 30)
+            out = subprocess.run(args, cwd=work, env=env, capture_output=True, text=True, timeout=limit * 10 + 30)
             text, code = out.stdout + out.stderr, out.returncode
         except subprocess.TimeoutExpired as expired:
             text, code = (expired.stdout or b"").decode(errors="replace"), None
