@@ -27,6 +27,14 @@ fn the_lower_goal_of_a_tower_is_ordered_reasonably_first() {
             .unwrap_or_else(|| panic!("{name} is a landmark"))
     };
     let (ab, bc) = (find("(on a b)"), find("(on b c)"));
-    assert!(graph.reasonable[ab].contains(&(bc as u32)), "{:?}", graph.reasonable);
-    assert!(!graph.reasonable[bc].contains(&(ab as u32)), "{:?}", graph.reasonable);
+    assert!(
+        graph.reasonable[ab].contains(&(bc as u32)),
+        "{:?}",
+        graph.reasonable
+    );
+    assert!(
+        !graph.reasonable[bc].contains(&(ab as u32)),
+        "{:?}",
+        graph.reasonable
+    );
 }

@@ -471,9 +471,7 @@ impl<'t> Interference<'t> {
         let shared_delete = achievers.iter().all(|i| op(i).delete.contains(&b));
         shared_delete
             || op(&achievers[0]).add.iter().any(|&e| {
-                e != a
-                    && self.mutex(e, b)
-                    && achievers[1..].iter().all(|i| op(i).add.contains(&e))
+                e != a && self.mutex(e, b) && achievers[1..].iter().all(|i| op(i).add.contains(&e))
             })
     }
 }

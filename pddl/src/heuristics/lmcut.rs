@@ -90,7 +90,10 @@ impl LmCut {
         let mut effects: Vec<Vec<u32>> = Vec::with_capacity(task.operators.len() + 1);
         let mut base_cost = Vec::with_capacity(task.operators.len() + 1);
         for op in &task.operators {
-            preconditions.push(with_init_fact(op.precondition.iter().map(|f| f.0), init_fact));
+            preconditions.push(with_init_fact(
+                op.precondition.iter().map(|f| f.0),
+                init_fact,
+            ));
             effects.push(op.add.iter().map(|f| f.0).collect());
             base_cost.push(op.cost);
         }
