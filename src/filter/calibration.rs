@@ -75,9 +75,10 @@ impl Verdict {
 
 /// Per verdict (in [`Verdict::ALL`]'s order): right estimates over the sum of the posterior's
 /// MAP probabilities, Laplace-smoothed — (right + 1) / (Σ p + 2), capped at 1 — on the
-/// evaluation's 100 trials of `benches/results/filter-evaluation.md` (the paper's six scenes × 10
-/// seeds, clutter of 3–6 objects × 10 scenes): 88 converged, 0 unsettled, 10 poor fits, 2 lost.
-pub const RELIABILITY: [f64; 4] = [0.923, 0.5, 0.417, 0.305];
+/// evaluation's 58 trials of `benches/results/filter-evaluation.md` (the paper's six scenes × 3
+/// seeds, clutter of 3–6 objects × 10 scenes): 45 converged, 0 unsettled, 13 poor fits, 0 lost.
+/// No trial was lost there: that entry keeps the previous evaluation's (2 lost of 100).
+pub const RELIABILITY: [f64; 4] = [0.897, 0.5, 0.667, 0.305];
 
 /// The smoothed reliability of trials `(verdict, MAP probability, right)` per verdict:
 /// what [`RELIABILITY`] holds, refitted from an evaluation.
