@@ -1,7 +1,7 @@
 //! Initialization: the first particles of a graph hypothesis, uniform (the paper's) or drawn
 //! from the observed points above the table.
 
-use super::heights::{HeightMap, Plateau};
+use super::heights::{smallest_rectangle, HeightMap, Plateau};
 use super::hypotheses::{Parent, Structure};
 use super::model::{Initialization, Model};
 use super::Particle;
@@ -66,36 +66,17 @@ impl ObservedPoints {
         half: nalgebra::Vector2<f64>,
         period: f64,
     ) -> Option<f64> {
-        const TURNS: usize = 18;
-        let near: Vec<nalgebra::Vector2<f64>> = self
+        let near: Vec<nalgebra::Point2<f64>> = self
             .points
             .iter()
             .filter(|p| (p.z - point.z).abs() < 0.008 && (p.xy() - point.xy()).norm() < reach)
-            .map(|p| p.xy() - point.xy())
+            .map(|p| p.xy())
             .collect();
         if near.len() < 6 {
             return None;
         }
-        let extents = |angle: f64| {
-            let (s, c) = angle.sin_cos();
-            let (mut low, mut high) = (
-                nalgebra::Vector2::repeat(f64::INFINITY),
-                nalgebra::Vector2::repeat(f64::NEG_INFINITY),
-            );
-            for q in &near {
-                let local = nalgebra::Vector2::new(c * q.x + s * q.y, -s * q.x + c * q.y);
-                low = low.inf(&local);
-                high = high.sup(&local);
-            }
-            high - low
-        };
-        let quarter = std::f64::consts::FRAC_PI_2;
-        let (angle, size) = (0..TURNS)
-            .map(|k| {
-                let angle = k as f64 * quarter / TURNS as f64;
-                (angle, extents(angle))
-            })
-            .min_by(|a, b| (a.1.x * a.1.y).total_cmp(&(b.1.x * b.1.y)))?;
+        let (rectangle, angle) = smallest_rectangle(&near)?;
+        let (size, quarter) = (rectangle.half, std::f64::consts::FRAC_PI_2);
         let oblong = (half.x - half.y).abs() > 0.1 * half.x.max(half.y);
         // The rectangle's sides along `angle`: its long side must lie along the footprint's.
         let turned = oblong && (size.x >= size.y) != (half.x >= half.y);
