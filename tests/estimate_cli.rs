@@ -3,23 +3,11 @@
 
 mod common;
 
-use common::{apf, temp};
+use common::{apf, kinect_frame, temp};
 use std::path::PathBuf;
 
 fn observation(problem: &str, name: &str) -> PathBuf {
-    let path = temp(name);
-    let (code, _, stderr) = apf(&[
-        "render",
-        problem,
-        "--noise",
-        "kinect",
-        "--seed",
-        "9",
-        "--out",
-        path.to_str().expect("utf-8"),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
-    path
+    kinect_frame(problem, name, 9)
 }
 
 #[test]

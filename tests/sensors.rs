@@ -7,7 +7,7 @@ mod common;
 use apf::sensor::pose::CameraPose;
 use apf::sensor::table::Table;
 use apf::sensor::{Camera, DepthRange, Intrinsics, RawDepth};
-use common::{apf, temp};
+use common::{apf, kinect_frame, temp};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -129,16 +129,7 @@ fn the_real_frame_is_estimated_with_its_assumptions_stated_and_refused_in_millim
 
 #[test]
 fn bad_poses_and_sizes_exit_31_naming_the_problem() {
-    let depth = temp("sized.png");
-    let (code, _, stderr) = apf(&[
-        "render",
-        "problems/two-blocks-stacked.pddl",
-        "--noise",
-        "kinect",
-        "--out",
-        depth.to_str().expect("utf-8"),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
+    let depth = kinect_frame("problems/two-blocks-stacked.pddl", "sized.png", 0);
     let depth = depth.to_str().expect("utf-8");
     let cases: [(&[&str], &str); 2] = [
         (
@@ -224,21 +215,7 @@ fn estimate_lines(stdout: &str) -> Vec<String> {
 fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
     let problem = "problems/cluttered-tower-of-colgate.pddl";
     let frames: Vec<PathBuf> = (0..10)
-        .map(|seed| {
-            let path = temp(&format!("frame-{seed}.png"));
-            let (code, _, stderr) = apf(&[
-                "render",
-                problem,
-                "--noise",
-                "kinect",
-                "--seed",
-                &seed.to_string(),
-                "--out",
-                path.to_str().expect("utf-8"),
-            ]);
-            assert_eq!(code, 0, "{stderr}");
-            path
-        })
+        .map(|seed| kinect_frame(problem, &format!("frame-{seed}.png"), seed))
         .collect();
     let Some(bag) = write_bag("frames.mcap", &frames, &[]) else {
         return;
@@ -321,16 +298,7 @@ fn a_bag_of_ten_frames_gives_the_estimates_of_its_pngs() {
 
 #[test]
 fn bad_bags_exit_31_naming_the_problem() {
-    let frame = temp("bad-bag-frame.png");
-    let (code, _, stderr) = apf(&[
-        "render",
-        "problems/two-blocks-stacked.pddl",
-        "--noise",
-        "kinect",
-        "--out",
-        frame.to_str().expect("utf-8"),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
+    let frame = kinect_frame("problems/two-blocks-stacked.pddl", "bad-bag-frame.png", 0);
     let frames = [frame];
     let Some(good) = write_bag("good.mcap", &frames, &[]) else {
         return;

@@ -56,3 +56,23 @@ pub fn problem_scene(name: &str) -> apf::scene::Scene {
         .expect("parses");
     apf::scene::read_scene(&problem, &apf::geometry::GeometryDb::bundled()).expect("a scene")
 }
+
+/// A Kinect frame of `problems/PROBLEM.pddl` rendered by `apf render --noise kinect` (noise drawn
+/// from `seed`) into the test folder as `name`.
+#[allow(dead_code)]
+pub fn kinect_frame(problem: &str, name: &str, seed: u64) -> std::path::PathBuf {
+    let path = temp(name);
+    let seed = seed.to_string();
+    let (code, _, stderr) = apf(&[
+        "render",
+        problem,
+        "--noise",
+        "kinect",
+        "--seed",
+        &seed,
+        "--out",
+        path.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    path
+}
