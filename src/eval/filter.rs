@@ -80,15 +80,20 @@ pub fn simulated_observation(
     seed: u64,
     downsample: u32,
 ) -> Result<DepthImage, ModelError> {
-    let table = truth
-        .geometry_name(truth.table())
-        .unwrap_or("table-top")
-        .to_string();
+    let table = table_geometry(truth);
     let full =
         Renderer::new(*camera, database, &table).map_err(|_| ModelError::UnknownTable(table))?;
     Ok(sensor
         .apply(&full.render_scene(truth, database), camera, seed)
         .downsampled(downsample))
+}
+
+/// The geometry of `truth`'s table (the bundled table top when it names none).
+fn table_geometry(truth: &SceneGraph) -> String {
+    truth
+        .geometry_name(truth.table())
+        .unwrap_or("table-top")
+        .to_string()
 }
 
 /// What an estimate of `truth` starts from: the filter's model of its objects (held ones in the
@@ -101,10 +106,7 @@ pub fn estimation_setup(
     config: &FilterConfig,
     seed: u64,
 ) -> Result<(Model, DepthImage), ModelError> {
-    let table = truth
-        .geometry_name(truth.table())
-        .unwrap_or("table-top")
-        .to_string();
+    let table = table_geometry(truth);
     let observation =
         simulated_observation(truth, database, camera, sensor, seed, config.downsample)?;
     let robots: Vec<String> = truth.robots().map(|r| truth.name(r).to_string()).collect();

@@ -60,22 +60,15 @@ pub fn find_groups(observation: &DepthImage, model: &Model) -> Vec<Group> {
     let kinect = KinectNoise::default();
     let (width, height) = (observation.width() as usize, observation.height() as usize);
     let heights = HeightMap::new(observation, camera, &model.table);
-    let mut above = vec![None; width * height];
-    for v in 0..height {
-        for u in 0..width {
-            let Some(z) = observation.get(u as u32, v as u32) else {
-                continue;
-            };
-            let point = camera.back_project(u as f64, v as f64, z as f64);
-            let threshold = (4.0 * kinect.sigma(z as f64)).max(0.012);
-            let index = v * width + u;
-            if point.z > threshold && model.table.overshoot(&point.xy()) == 0.0
-                || heights.low(index)
-            {
-                above[index] = Some((point.z.max(0.0), z as f64));
-            }
-        }
-    }
+    // Each reading over the table: its height and depth, where it is above the table.
+    let above: Vec<Option<(f64, f64)>> = (0..width * height)
+        .map(|index| {
+            let point = heights.point(index)?;
+            let z = observation.data()[index] as f64;
+            let threshold = (4.0 * kinect.sigma(z)).max(0.012);
+            (point.z > threshold || heights.low(index)).then_some((point.z.max(0.0), z))
+        })
+        .collect();
     let regions = regions(&above, width, height);
     let mut groups: Vec<Group> = regions
         .into_iter()

@@ -100,6 +100,11 @@ impl HeightMap {
         }
     }
 
+    /// The reading of pixel `index` as a point of the table frame, where it lies over the table.
+    pub fn point(&self, index: usize) -> Option<nalgebra::Point3<f64>> {
+        self.points[index]
+    }
+
     /// Whether pixel `index` sees a low surface: its smoothed height clearly above the table
     /// and below [`LOW_BELOW`], its own reading too.
     pub fn low(&self, index: usize) -> bool {
