@@ -460,3 +460,57 @@ fn a_run_past_its_time_limit_stops_and_says_so() {
         belief.iterations()
     );
 }
+
+#[test]
+fn objects_held_fixed_render_as_the_whole_scene_and_bar_the_moving_ones() {
+    use apf::eval::clutter::ClutterScene;
+    use rand::SeedableRng;
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    for seed in 0..12u64 {
+        let generator = ClutterScene {
+            objects: 4 + (seed % 5) as usize,
+            ..ClutterScene::default()
+        };
+        let truth = generator.draw(
+            &database,
+            &camera,
+            &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
+        );
+        let (model, _, _) = setup(&truth, seed);
+        let world: Vec<_> = model
+            .objects
+            .iter()
+            .map(|o| {
+                truth
+                    .find(&o.name)
+                    .and_then(|id| truth.world_pose(id, &database))
+            })
+            .collect();
+        let moving: Vec<usize> = (0..world.len())
+            .filter(|i| i % 2 == seed as usize % 2)
+            .collect();
+        let around = model.around(&moving, &world);
+        let part: Vec<_> = moving.iter().map(|i| world[*i]).collect();
+        let whole = model.render_world(&world);
+        let local = around.render_world(&part);
+        assert_eq!(
+            local.depth().data(),
+            whole.depth().data(),
+            "scene {seed}: the moving objects over the fixed ones render as the scene"
+        );
+        assert!(!around.collides(&part), "scene {seed}: the truth collides");
+        // A solid object held fixed is an obstacle: a moving object where it stands collides.
+        let solid = (0..world.len()).find(|i| {
+            !moving.contains(i) && world[*i].is_some() && model.geometries[*i].cavity.is_none()
+        });
+        if let (Some(solid), false) = (solid, moving.is_empty()) {
+            let mut inside = part.clone();
+            inside[0] = world[solid];
+            assert!(
+                around.collides(&inside),
+                "scene {seed}: a moving object inside a fixed one must collide"
+            );
+        }
+    }
+}

@@ -7,6 +7,7 @@ use super::fit::Fit;
 use super::hypotheses::{enumerate, flat, neighbours, propose, ClassKey, Parent, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
+use super::local::{Mend, LOCAL_MIN};
 use super::model::{FilterConfig, Model};
 use super::plausible::admitted;
 use super::polish::polish;
@@ -52,6 +53,10 @@ const MCMC_MIN_ITERATIONS: usize = 12;
 
 /// Graph moves taken from the MAP at most per run ([`super::refine`]).
 const MAX_MOVES: usize = 4;
+
+/// Local re-estimates ([`super::local`]) a run takes at most while its estimate does not
+/// explain the image.
+const MENDS: usize = 3;
 
 /// Iterations after a move, at least, to weigh the newcomer against the old MAP.
 const AFTER_MOVE: usize = 3;
@@ -234,6 +239,23 @@ impl Belief {
         };
         self.pending = 0;
         self.settle(least, &mut progress);
+        self.take_moves(&mut progress);
+        for _ in 0..MENDS {
+            if self.model.objects.len() < LOCAL_MIN
+                || self.deadline.passed()
+                || self.estimate().fit.good
+                || !self.mend()
+            {
+                break;
+            }
+            self.settle(AFTER_MOVE, &mut progress);
+            self.take_moves(&mut progress);
+        }
+        self.estimate()
+    }
+
+    /// Graph moves from the MAP while one beats it, each followed by a few iterations.
+    fn take_moves(&mut self, progress: &mut impl FnMut(&IterationStats)) {
         for _ in 0..MAX_MOVES {
             if self.deadline.passed() {
                 break;
@@ -241,12 +263,46 @@ impl Belief {
             let Some(better) = self.take_move() else {
                 break;
             };
-            self.settle(AFTER_MOVE, &mut progress);
+            self.settle(AFTER_MOVE, progress);
             if !better {
                 break;
             }
         }
-        self.estimate()
+    }
+
+    /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]); the
+    /// mended sample, when better, enters the belief as its graph's cloud. Whether it did.
+    fn mend(&mut self) -> bool {
+        let Some((from, best)) = self.best_particle() else {
+            return false;
+        };
+        let mend = Mend {
+            model: &self.model,
+            likelihood: &self.likelihood,
+            config: &self.config,
+        };
+        let Some((structure, particle)) =
+            mend.mend(&from, &best, self.deadline.left(), self.rng.random())
+        else {
+            return false;
+        };
+        let class = structure.class_key(&self.model.objects);
+        let particles = vec![particle; self.config.particles_per_graph.max(1)];
+        match self.graphs.iter_mut().find(|g| g.class == class) {
+            Some(graph) => {
+                graph.structure = structure;
+                graph.particles = particles;
+            }
+            None => self.graphs.push(GraphBelief {
+                structure,
+                class,
+                particles,
+                log_evidence: f64::NEG_INFINITY,
+            }),
+        }
+        self.measure();
+        self.converged = None;
+        true
     }
 
     /// Iterates at least `least` times, then until converged or `max_iterations` pass — or
@@ -621,7 +677,7 @@ impl Belief {
     }
 
     /// The most likely graph's structure and its most likely particle.
-    fn best_particle(&self) -> Option<(Structure, Particle)> {
+    pub(super) fn best_particle(&self) -> Option<(Structure, Particle)> {
         let masses = graph_masses(&self.graphs, self.temperature);
         let (index, _) = masses
             .iter()

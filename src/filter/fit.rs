@@ -87,26 +87,8 @@ impl Fit {
         camera: &Camera,
         model_sigma: f64,
     ) -> Fit {
-        let kinect = KinectNoise::default();
         let (width, height) = (observed.width() as usize, observed.height() as usize);
-        let mut bad = vec![0i8; width * height];
-        let (mut valid, mut unexplained) = (0usize, 0usize);
-        for (index, (z, r)) in observed.data().iter().zip(rendered.data()).enumerate() {
-            if *z <= 0.0 {
-                continue;
-            }
-            valid += 1;
-            let sigma = if *r > 0.0 {
-                (kinect.sigma(*r as f64).powi(2) + model_sigma * model_sigma).sqrt()
-            } else {
-                0.0
-            };
-            let difference = *z as f64 - *r as f64;
-            if *r <= 0.0 || difference.abs() > 3.0 * sigma {
-                unexplained += 1;
-                bad[index] = if *r <= 0.0 || difference < 0.0 { 1 } else { -1 };
-            }
-        }
+        let (bad, valid, unexplained) = misfits(observed, rendered, model_sigma);
         let residual = largest_region(
             &opened(&bad, width, height),
             width,
@@ -130,6 +112,53 @@ impl Fit {
             good,
         }
     }
+}
+
+/// Per pixel, whether `rendered` explains the valid reading of `observed` within 3σ (0), or
+/// the reading is nearer (1: something missing) or farther (−1: something where the camera
+/// sees past it); with the counts of valid and of unexplained pixels.
+fn misfits(
+    observed: &DepthImage,
+    rendered: &DepthImage,
+    model_sigma: f64,
+) -> (Vec<i8>, usize, usize) {
+    let kinect = KinectNoise::default();
+    let mut bad = vec![0i8; observed.data().len()];
+    let (mut valid, mut unexplained) = (0usize, 0usize);
+    for (index, (z, r)) in observed.data().iter().zip(rendered.data()).enumerate() {
+        if *z <= 0.0 {
+            continue;
+        }
+        valid += 1;
+        let sigma = if *r > 0.0 {
+            (kinect.sigma(*r as f64).powi(2) + model_sigma * model_sigma).sqrt()
+        } else {
+            0.0
+        };
+        let difference = *z as f64 - *r as f64;
+        if *r <= 0.0 || difference.abs() > 3.0 * sigma {
+            unexplained += 1;
+            bad[index] = if *r <= 0.0 || difference < 0.0 { 1 } else { -1 };
+        }
+    }
+    (bad, valid, unexplained)
+}
+
+/// The pixels of `observed` that `rendered` does not explain, slivers along edges removed
+/// (as [`Fit`] counts them): where a local re-estimate looks ([`super::local`]).
+pub(super) fn residual_pixels(
+    observed: &DepthImage,
+    rendered: &DepthImage,
+    model_sigma: f64,
+) -> Vec<usize> {
+    let (width, height) = (observed.width() as usize, observed.height() as usize);
+    let (bad, _, _) = misfits(observed, rendered, model_sigma);
+    opened(&bad, width, height)
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b != 0)
+        .map(|(i, _)| i)
+        .collect()
 }
 
 /// The unexplained pixels that survive a morphological opening (3 × 3 erosion, then

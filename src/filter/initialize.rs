@@ -23,19 +23,32 @@ pub struct ObservedPoints {
 }
 
 impl ObservedPoints {
-    /// The observation's points more than 5 mm above the table top and over it.
+    /// The observation's points more than 5 mm above the table top and over it — where the
+    /// model holds objects fixed ([`Model::around`]), only those its background does not
+    /// explain: what the modelled objects must.
     pub fn new(observation: &DepthImage, model: &Model) -> ObservedPoints {
         let camera = model.renderer.camera();
-        let points = observation
-            .back_project(camera)
-            .into_iter()
-            .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
-            .collect();
-        ObservedPoints {
-            points,
+        let all = ObservedPoints {
+            points: observation
+                .back_project(camera)
+                .into_iter()
+                .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
+                .collect(),
             image: observation.clone(),
             plateaus: HeightMap::new(observation, camera, &model.table).plateaus(),
+        };
+        if model.fixed.is_empty() {
+            return all;
         }
+        let background = model.renderer.background();
+        let mut rest = all
+            .unexplained(background, model)
+            .unwrap_or(ObservedPoints {
+                points: Vec::new(),
+                ..all.clone()
+            });
+        rest.plateaus = all.plateaus;
+        rest
     }
 
     /// Whether an object whose top centre is at `top` agrees with the observation: the reading
@@ -158,6 +171,9 @@ impl ObservedPoints {
     /// A random point within `tolerance` of height `z`.
     fn near_height(&self, z: f64, tolerance: f64, rng: &mut impl Rng) -> Option<Point3<f64>> {
         // Rejection first (cheap when many points match), then a scan.
+        if self.points.is_empty() {
+            return None;
+        }
         for _ in 0..32 {
             let p = self.points[rng.random_range(0..self.points.len())];
             if (p.z - z).abs() < tolerance {

@@ -29,6 +29,7 @@ pub mod heights;
 pub mod hypotheses;
 pub mod initialize;
 pub mod likelihood;
+mod local;
 mod model;
 pub mod plausible;
 pub mod polish;

@@ -138,6 +138,9 @@ pub struct Model {
     /// Where the objects may be seen: per pixel of the working image, whether an object's
     /// top may project there (a group's mask, [`super::groups`]); everywhere when `None`.
     pub region: Option<Arc<Vec<bool>>>,
+    /// Objects held fixed around the modelled ones ([`Model::around`]), with their world
+    /// poses: drawn in the renderer's background, obstacles to the modelled objects.
+    pub fixed: Vec<(Geometry, Isometry3<f64>)>,
 }
 
 /// Why the filter could not be set up.
@@ -222,6 +225,7 @@ impl Model {
             renderer,
             validity,
             region: None,
+            fixed: Vec::new(),
         })
     }
 
@@ -241,6 +245,34 @@ impl Model {
             renderer: self.renderer.clone(),
             validity: self.validity,
             region: Some(region),
+            fixed: self.fixed.clone(),
+        }
+    }
+
+    /// The model of the `moving` objects with every other placed object of `world` held fixed
+    /// where it stands: drawn into the renderer's background (so it hides and is hidden as
+    /// it does in the image) and an obstacle the moving objects may not enter — what a local
+    /// re-estimate ([`super::local`]) searches.
+    pub fn around(&self, moving: &[usize], world: &[Option<Isometry3<f64>>]) -> Model {
+        let held: Vec<Option<Isometry3<f64>>> = world
+            .iter()
+            .enumerate()
+            .map(|(i, pose)| pose.filter(|_| !moving.contains(&i)))
+            .collect();
+        let mut fixed = self.fixed.clone();
+        fixed.extend(
+            held.iter()
+                .enumerate()
+                .filter_map(|(i, pose)| pose.map(|p| (self.geometries[i].clone(), p))),
+        );
+        let background = self.render_world(&held).depth().clone();
+        Model {
+            objects: moving.iter().map(|i| self.objects[*i].clone()).collect(),
+            geometries: moving.iter().map(|i| self.geometries[*i].clone()).collect(),
+            meshes: moving.iter().map(|i| self.meshes[*i]).collect(),
+            renderer: self.renderer.with_background(background),
+            fixed,
+            ..self.clone()
         }
     }
 
@@ -380,6 +412,15 @@ impl Model {
                 }
                 if collision::penetration(pose_a, &self.geometries[a], pose_b, &self.geometries[b])
                     > self.validity.penetration_tolerance
+                {
+                    return true;
+                }
+            }
+            for (geometry, pose_b) in &self.fixed {
+                let reach = (self.geometries[a].size.norm() + geometry.size.norm()) / 2.0;
+                if (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
+                    && collision::penetration(pose_a, &self.geometries[a], pose_b, geometry)
+                        > self.validity.penetration_tolerance
                 {
                     return true;
                 }

@@ -165,6 +165,15 @@ impl Renderer {
         &self.background
     }
 
+    /// This renderer with `background` (same size) in place of the table alone: what a local
+    /// re-estimate draws its moving objects over, the objects it holds fixed drawn in.
+    pub fn with_background(&self, background: DepthImage) -> Renderer {
+        Renderer {
+            background,
+            ..self.clone()
+        }
+    }
+
     /// The mesh of a geometry.
     pub fn mesh_id(&self, geometry: &str) -> Option<MeshId> {
         self.by_name.get(geometry).copied()

@@ -1,0 +1,175 @@
+//! Local re-estimation: a big belief's estimate mended where it fails, with the rest of the
+//! scene held fixed.
+//!
+//! Ten objects touching on a table form one group ([`super::groups`]): its belief's graphs are
+//! too many to enumerate and its particles live in thirty dimensions, so the search settles
+//! with most objects right and one or two stacks wrong — a can put on a box where the box
+//! stands alone and the can beside it. Yet pixels interact only where objects do: the
+//! objects near what the estimate leaves unexplained (the residual, as [`super::fit`] finds
+//! it), with whatever stands on or under them, are a small problem of their own once every
+//! other object stays where the estimate has it. So the residual's stacks get a belief of
+//! their own over the other objects drawn into the background ([`Model::around`]: they hide
+//! and are hidden as in the image, and the moving objects may not enter them), whose graphs
+//! are few enough to enumerate and weigh; its best sample, put back into the whole scene and
+//! polished, replaces the estimate's wherever it explains the image better. The belief of
+//! the whole stays the judge: the mended sample enters it as a graph like any move's.
+
+use super::belief::Belief;
+use super::fit::residual_pixels;
+use super::hypotheses::{Parent, Structure};
+use super::likelihood::Likelihood;
+use super::model::{FilterConfig, Model};
+use super::polish::polish;
+use super::refine::score_particles;
+use super::Particle;
+use nalgebra::Point2;
+
+/// A belief of at least this many objects mends its estimate locally.
+pub(super) const LOCAL_MIN: usize = 5;
+
+/// Objects a local re-estimate moves at most (a single stack may exceed it).
+const MOVING: usize = 4;
+
+/// A residual of fewer pixels is noise along edges, not a misplaced object.
+const MIN_PIXELS: usize = 8;
+
+/// An object is near a residual point within this distance (m) beyond half its footprint's
+/// diagonal.
+const NEAR: f64 = 0.02;
+
+/// What a local re-estimate needs of the belief it mends.
+pub(super) struct Mend<'a> {
+    pub model: &'a Model,
+    pub likelihood: &'a Likelihood,
+    pub config: &'a FilterConfig,
+}
+
+impl Mend<'_> {
+    /// `best` (a particle of `structure`) with the stacks nearest its residual re-estimated
+    /// around the rest, when that explains the image better; `None` when the residual is
+    /// small, touches every object, or no better reading of it was found. `left`: seconds the
+    /// caller may still spend.
+    pub fn mend(
+        &self,
+        structure: &Structure,
+        best: &Particle,
+        left: Option<f64>,
+        seed: u64,
+    ) -> Option<(Structure, Particle)> {
+        let mut world = Vec::new();
+        self.model.world_poses(structure, &best.poses, &mut world);
+        let moving = self.moving(structure, &world)?;
+        let around = self.model.around(&moving, &world);
+        let config = FilterConfig {
+            seed,
+            time_limit: left,
+            ..self.config.clone()
+        };
+        let mut local = Belief::new(around, config, self.likelihood.observation().clone()).ok()?;
+        local.run(|_| {});
+        let (part, sample) = local.best_particle()?;
+        let mut mended = structure.clone();
+        let mut particle = best.clone();
+        for (k, &i) in moving.iter().enumerate() {
+            mended.parents[i] = match part.parents[k] {
+                Parent::On(j) => Parent::On(moving[j]),
+                Parent::In(j) => Parent::In(moving[j]),
+                other => other,
+            };
+            particle.poses[i] = sample.poses[k];
+        }
+        score_particles(
+            self.model,
+            self.likelihood,
+            &mended,
+            std::slice::from_mut(&mut particle),
+        );
+        if !particle.log_likelihood.is_finite() {
+            return None;
+        }
+        polish(
+            self.model,
+            self.likelihood,
+            &mended,
+            &mut particle,
+            self.config.estimate_yaw,
+        );
+        (particle.log_likelihood > best.log_likelihood).then_some((mended, particle))
+    }
+
+    /// The objects to re-estimate: whole stacks (an object with all it stands on and all that
+    /// stands on it), those with the most residual points near them first, while they number
+    /// at most [`MOVING`]; `None` when the residual is too small or every object would move.
+    fn moving(
+        &self,
+        structure: &Structure,
+        world: &[Option<nalgebra::Isometry3<f64>>],
+    ) -> Option<Vec<usize>> {
+        let rendered = self.model.render_world(world);
+        let observed = self.likelihood.observation();
+        let residual = residual_pixels(
+            observed,
+            rendered.depth(),
+            self.config.likelihood.model_sigma(),
+        );
+        if residual.len() < MIN_PIXELS {
+            return None;
+        }
+        let camera = self.model.renderer.camera();
+        let width = observed.width() as usize;
+        let points: Vec<Point2<f64>> = residual
+            .iter()
+            .map(|&index| {
+                let z = observed.data()[index] as f64;
+                camera
+                    .back_project((index % width) as f64, (index / width) as f64, z)
+                    .xy()
+            })
+            .collect();
+        let placed = self.model.placed(structure);
+        let mut near = vec![0usize; self.model.objects.len()];
+        for &i in &placed {
+            let Some(pose) = world[i] else { continue };
+            let centre = Point2::from(pose.translation.vector.xy());
+            let reach = self.model.geometries[i].size.xy().norm() / 2.0 + NEAR;
+            near[i] = points
+                .iter()
+                .filter(|p| (*p - centre).norm() < reach)
+                .count();
+        }
+        let stacks = stacks(structure, &placed);
+        let mut scored: Vec<(usize, &Vec<usize>)> = stacks
+            .iter()
+            .map(|s| (s.iter().map(|i| near[*i]).sum(), s))
+            .filter(|(n, _)| *n > 0)
+            .collect();
+        scored.sort_by(|a, b| b.0.cmp(&a.0));
+        let mut moving: Vec<usize> = Vec::new();
+        for (_, stack) in scored {
+            if moving.is_empty() || moving.len() + stack.len() <= MOVING {
+                moving.extend(stack);
+            }
+        }
+        moving.sort_unstable();
+        (!moving.is_empty() && moving.len() < placed.len()).then_some(moving)
+    }
+}
+
+/// The placed objects of `structure` grouped by the object on the table under them.
+fn stacks(structure: &Structure, placed: &[usize]) -> Vec<Vec<usize>> {
+    let root = |mut i: usize| {
+        while let Parent::On(p) | Parent::In(p) = structure.parents[i] {
+            i = p;
+        }
+        i
+    };
+    let mut stacks: Vec<(usize, Vec<usize>)> = Vec::new();
+    for &i in placed {
+        let r = root(i);
+        match stacks.iter_mut().find(|(s, _)| *s == r) {
+            Some((_, members)) => members.push(i),
+            None => stacks.push((r, vec![i])),
+        }
+    }
+    stacks.into_iter().map(|(_, m)| m).collect()
+}
