@@ -367,6 +367,9 @@ impl Belief {
             {
                 *worst = best.clone();
             }
+            // The evidence must count the polished particle, or a cloud whose best was found
+            // only by the polish is weighed at its stragglers' mean.
+            graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
         }
         let seed = self.rng.random();
         let margin = MOVE_MARGIN * self.temperature;

@@ -40,7 +40,7 @@ const RESTARTS: usize = 2;
 
 /// An object the combined estimate shows fewer pixels of than this (at the working
 /// resolution; a 6 cm block's top is about 60) is a first candidate to move to another group.
-const IDLE_PIXELS: usize = 16;
+pub(super) const IDLE_PIXELS: usize = 16;
 
 /// Where an assignment puts an object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -293,24 +293,7 @@ impl FactoredBelief {
         let mut world = Vec::new();
         self.model
             .world_poses(&estimate.structure, &poses, &mut world);
-        let whole = self.model.render_world(&world);
-        (0..self.model.objects.len())
-            .map(|i| {
-                world[i]?;
-                let mut without = world.clone();
-                without[i] = None;
-                let changed = self
-                    .model
-                    .render_world(&without)
-                    .depth()
-                    .data()
-                    .iter()
-                    .zip(whole.depth().data())
-                    .filter(|(a, b)| (*a - *b).abs() >= 0.001)
-                    .count();
-                Some(changed)
-            })
-            .collect()
+        self.model.shown_pixels(&world)
     }
 
     /// The current estimate.
@@ -538,6 +521,7 @@ impl FactoredBelief {
                 if to != from {
                     let mut next = self.assignment.clone();
                     next[i] = Slot::Group(to);
+                    let next = self.completed(next, from, to);
                     let tier = wants[to] as u8 + idle[i] as u8;
                     scored.push((
                         tier as f64 + (deficit[to] - deficit[from] - volumes[i]),
@@ -581,6 +565,35 @@ impl FactoredBelief {
                 fresh && self.admits(a)
             })
             .collect()
+    }
+
+    /// `candidate` (an object moved from group `from` to `to`) with more of `from`'s objects
+    /// moved along, tallest first, while `to`'s observed heights want taller stacks than it
+    /// holds: a group seen two blocks high takes no single block, and without this no
+    /// sequence of single moves could fill it.
+    fn completed(&self, mut candidate: Vec<Slot>, from: usize, to: usize) -> Vec<Slot> {
+        let Some(bounds) = &self.bounds[to] else {
+            return candidate;
+        };
+        let height = |i: usize| self.model.geometries[i].size.z;
+        loop {
+            let members = members(&candidate, self.groups.len(), &self.model);
+            let total: f64 = members[to].iter().map(|i| height(*i)).sum();
+            if bounds.admits_objects(&members[to].iter().map(|i| height(*i)).collect::<Vec<_>>())
+                || total >= bounds.highest
+            {
+                return candidate;
+            }
+            let Some(next) = members[from]
+                .iter()
+                .copied()
+                .filter(|i| bounds.below(height(*i)))
+                .max_by(|a, b| height(*a).total_cmp(&height(*b)))
+            else {
+                return candidate;
+            };
+            candidate[next] = Slot::Group(to);
+        }
     }
 
     /// Per group, whether its estimate leaves an object's pixels unexplained (a group that

@@ -15,6 +15,7 @@
 //! the whole stays the judge: the mended sample enters it as a graph like any move's.
 
 use super::belief::Belief;
+use super::factored::IDLE_PIXELS;
 use super::fit::residual_pixels;
 use super::hypotheses::{Parent, Structure};
 use super::likelihood::Likelihood;
@@ -25,7 +26,7 @@ use super::Particle;
 use nalgebra::Point2;
 
 /// A belief of at least this many objects mends its estimate locally.
-pub(super) const LOCAL_MIN: usize = 5;
+pub(super) const LOCAL_MIN: usize = 3;
 
 /// Objects a local re-estimate moves at most (a single stack may exceed it).
 const MOVING: usize = 4;
@@ -145,14 +146,38 @@ impl Mend<'_> {
             .collect();
         scored.sort_by(|a, b| b.0.cmp(&a.0));
         let mut moving: Vec<usize> = Vec::new();
+        // What the estimate shows least of may be what belongs where its residual is: an
+        // object parked out of sight while its real pixels go unexplained.
+        if let Some(idle) = least_seen(world, self.model) {
+            moving.extend(
+                stacks
+                    .iter()
+                    .find(|s| s.contains(&idle))
+                    .into_iter()
+                    .flatten(),
+            );
+        }
         for (_, stack) in scored {
-            if moving.is_empty() || moving.len() + stack.len() <= MOVING {
+            if moving.is_empty()
+                || (moving.len() + stack.len() <= MOVING && !moving.contains(&stack[0]))
+            {
                 moving.extend(stack);
             }
         }
         moving.sort_unstable();
         (!moving.is_empty() && moving.len() < placed.len()).then_some(moving)
     }
+}
+
+/// The placed object the estimate shows fewest pixels of, if fewer than [`IDLE_PIXELS`].
+fn least_seen(world: &[Option<nalgebra::Isometry3<f64>>], model: &Model) -> Option<usize> {
+    model
+        .shown_pixels(world)
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, shown)| shown.filter(|s| *s < IDLE_PIXELS).map(|s| (s, i)))
+        .min()
+        .map(|(_, i)| i)
 }
 
 /// The placed objects of `structure` grouped by the object on the table under them.

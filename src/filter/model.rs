@@ -369,6 +369,28 @@ impl Model {
         self.render_world(&world)
     }
 
+    /// Per object of world poses `world`, the pixels its removal changes in their rendering
+    /// (`None`: not placed): how much of it the camera sees.
+    pub fn shown_pixels(&self, world: &[Option<Isometry3<f64>>]) -> Vec<Option<usize>> {
+        let whole = self.render_world(world);
+        (0..self.objects.len())
+            .map(|i| {
+                world[i]?;
+                let mut without = world.to_vec();
+                without[i] = None;
+                let changed = self
+                    .render_world(&without)
+                    .depth()
+                    .data()
+                    .iter()
+                    .zip(whole.depth().data())
+                    .filter(|(a, b)| (*a - *b).abs() >= 0.001)
+                    .count();
+                Some(changed)
+            })
+            .collect()
+    }
+
     /// Whether a sample may be a scene at all: no two objects interpenetrate, and every placed
     /// object stands where the camera looks (the user named objects on the table it sees; an
     /// object out of the image would explain nothing and cost nothing).
