@@ -19,6 +19,7 @@ use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::BTreeSet;
 use std::time::Instant;
 
 /// The temperature before the first measurement, when it is measured.
@@ -473,7 +474,8 @@ impl Belief {
     /// observation, the hypotheses brought in line with proprioception (`held`, as
     /// [`Belief::refresh`]), and — when the world contradicted the belief — every graph's
     /// particles started afresh. The order is the filter's to keep: graphs that enter on refresh
-    /// start from the new image.
+    /// start from the new image. A contradicted belief keeps none of its particles, so the new
+    /// image measures only the fresh ones (once, not three times).
     pub fn update(
         &mut self,
         acted: Option<(&Action, f64)>,
@@ -484,78 +486,108 @@ impl Belief {
         if let Some((action, spread)) = acted {
             self.predict(action, spread);
         }
-        self.observe(observation)?;
-        self.refresh(held);
-        if contradicted {
-            self.restart();
+        if !contradicted {
+            self.observe(observation)?;
+            self.refresh(held);
+            return Ok(());
         }
+        let start = Instant::now();
+        self.take(observation)?;
+        self.refresh(held);
+        self.restart();
+        self.record(start, 0.0);
         Ok(())
     }
 
     /// Takes a new observation (after an action): measures every particle against it and
     /// restarts the diffusion's annealing from half its starting σ.
     pub fn observe(&mut self, observation: DepthImage) -> Result<(), LikelihoodError> {
-        self.likelihood =
-            Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
-        self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
-        self.iteration = 1;
-        self.pending = AFTER_OBSERVATION;
-        self.searched.clear();
+        self.take(observation)?;
         let start = Instant::now();
         self.measure();
         // The world may have changed in ways no action predicts (a failed grasp, an object
         // that appeared): the less likely half of every graph's particles starts afresh from
         // what the new image shows, the likelier half carries the prediction on.
         self.reseed(0.5, 0);
-        self.measure();
         self.record(start, 0.0);
+        Ok(())
+    }
+
+    /// The new observation in place of the old, no particle measured against it yet; the
+    /// annealing and the graph search start again.
+    fn take(&mut self, observation: DepthImage) -> Result<(), LikelihoodError> {
+        self.likelihood =
+            Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
+        self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
+        self.iteration = 1;
+        self.pending = AFTER_OBSERVATION;
+        self.searched.clear();
         Ok(())
     }
 
     /// Starts every graph's particles afresh from the current observation, keeping the graph
     /// hypotheses: what to do when the world has contradicted the belief (an action found
-    /// nothing where the estimate put an object).
+    /// nothing where the estimate put an object). Each graph gets its share of the particle
+    /// budget ([`PARTICLE_BUDGET`]), not more.
     pub fn restart(&mut self) {
         self.converged = None;
         self.searched.clear();
-        self.reseed(0.0, self.config.particles_per_graph);
+        let count = self.per_graph_for(self.graphs.len());
+        self.reseed(0.0, count);
         self.iteration = 1;
         self.pending = AFTER_OBSERVATION;
-        self.measure();
     }
 
-    /// Keeps the likelier `keep` share of each graph's particles and draws the rest afresh
-    /// from the current observation, `at_least` particles a graph in all.
+    /// Keeps the likelier `keep` share of each graph's particles (measured against the current
+    /// observation) and draws the rest afresh from it, `at_least` particles a graph in all;
+    /// measures the fresh ones (in parallel over graphs and particles).
     fn reseed(&mut self, keep: f64, at_least: usize) {
         let (model, config, points) = (&self.model, &self.config, &self.points);
+        let likelihood = &self.likelihood;
         let seeds: Vec<u64> = (0..self.graphs.len()).map(|_| self.rng.random()).collect();
-        for (graph, seed) in self.graphs.iter_mut().zip(seeds) {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let count = graph.particles.len().max(at_least);
-            let kept =
-                ((graph.particles.len() as f64 * keep).ceil() as usize).min(graph.particles.len());
-            graph
-                .particles
-                .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
-            graph.particles.truncate(kept);
-            let fresh = initial_particles(
-                &graph.structure,
-                model,
-                count - kept,
-                config.initialization,
-                config.estimate_yaw,
-                points,
-                &mut rng,
-            );
-            graph.particles.extend(fresh);
+        self.graphs
+            .par_iter_mut()
+            .zip(seeds)
+            .for_each(|(graph, seed)| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let count = graph.particles.len().max(at_least);
+                let kept = ((graph.particles.len() as f64 * keep).ceil() as usize)
+                    .min(graph.particles.len());
+                graph
+                    .particles
+                    .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+                graph.particles.truncate(kept);
+                let fresh = initial_particles(
+                    &graph.structure,
+                    model,
+                    count - kept,
+                    config.initialization,
+                    config.estimate_yaw,
+                    points,
+                    &mut rng,
+                );
+                graph.particles.extend(fresh);
+                score_particles(
+                    model,
+                    likelihood,
+                    &graph.structure,
+                    &mut graph.particles[kept..],
+                );
+                graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
+            });
+        if self.config.temperature.is_none() {
+            self.temperature = self.measured_temperature();
         }
     }
 
     /// Brings the hypotheses in line with proprioception — which object each hand holds
     /// (`held[i]`: the robot index holding object `i`) — after an action: graphs that disagree
-    /// go, and every plausible graph missing from the belief (an action failed, an object was
-    /// dropped, appeared or moved unseen) enters with fresh particles. Within the enumeration
-    /// budget; sampled beliefs only drop the disagreeing graphs.
+    /// go, and the plausible graphs missing from the belief (an action failed, an object was
+    /// dropped, appeared or moved unseen) enter, measured against the current image. Within the
+    /// enumeration budget; sampled beliefs only drop the disagreeing graphs. Where more are
+    /// missing than the particle budget has room for at [`MIN_PER_GRAPH`] particles each (a
+    /// 6-object scene has hundreds), each is first measured by one particle and the likeliest
+    /// enter.
     pub fn refresh(&mut self, held: &[Option<usize>]) {
         self.converged = None;
         for (object, hand) in self.model.objects.iter_mut().zip(held) {
@@ -582,42 +614,86 @@ impl Belief {
             }
             return;
         }
-        // New graphs start from the most likely particle of the most likely graph for every
-        // object whose place they share with it, and from the proposal for the rest.
-        let template = self.best_particle();
-        let database = database_of(&self.model);
-        if let Some(classes) = enumerate(
+        let Some(classes) = enumerate(
             &self.model.objects,
             &self.model.robots,
-            &database,
+            &database_of(&self.model),
             self.config.enumeration_budget,
-        ) {
-            let structures = classes.into_iter().map(|(s, _)| s).collect();
-            for structure in admitted(structures, &self.model, &self.points) {
-                let key = structure.class_key(&self.model.objects);
-                if !self.graphs.iter().any(|g| g.class == key) {
-                    // A newcomer needs its own burn-in before a converged incumbent means much.
-                    self.pending = self.pending.max(BURN_IN + 2);
-                    self.add_graph(structure.clone(), self.config.particles_per_graph);
-                    if let (Some((from, particle)), Some(graph)) =
-                        (&template, self.graphs.last_mut())
-                    {
-                        for fresh in &mut graph.particles {
-                            for i in 0..structure.parents.len() {
-                                if structure.parents[i] == from.parents[i]
-                                    && matches!(
-                                        from.parents[i],
-                                        Parent::Table | Parent::On(_) | Parent::In(_)
-                                    )
-                                {
-                                    fresh.poses[i] = particle.poses[i];
-                                }
+        ) else {
+            return;
+        };
+        let structures = classes.into_iter().map(|(s, _)| s).collect();
+        let mut known: BTreeSet<ClassKey> = self.graphs.iter().map(|g| g.class.clone()).collect();
+        let missing: Vec<Structure> = admitted(structures, &self.model, &self.points)
+            .into_iter()
+            .filter(|s| known.insert(s.class_key(&self.model.objects)))
+            .collect();
+        if missing.is_empty() {
+            return;
+        }
+        // A newcomer needs its own burn-in before a converged incumbent means much.
+        self.pending = self.pending.max(BURN_IN + 2);
+        let room = (PARTICLE_BUDGET / MIN_PER_GRAPH).saturating_sub(self.graphs.len());
+        let mut newcomers = self.newcomers(missing, 1);
+        let (model, likelihood) = (&self.model, &self.likelihood);
+        newcomers.par_iter_mut().for_each(|graph| {
+            score_particles(model, likelihood, &graph.structure, &mut graph.particles);
+            graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
+        });
+        if newcomers.len() > room {
+            newcomers.sort_by(|a, b| b.log_evidence.total_cmp(&a.log_evidence));
+            newcomers.truncate(room.max(1));
+        }
+        let count = self.config.particles_per_graph.saturating_sub(1);
+        let fresh = self.newcomers(
+            newcomers.iter().map(|g| g.structure.clone()).collect(),
+            count,
+        );
+        for (mut graph, more) in newcomers.into_iter().zip(fresh) {
+            graph.particles.extend(more.particles);
+            self.graphs.push(graph);
+        }
+    }
+
+    /// A graph for each structure with `count` fresh particles, each object that stands where
+    /// it stands in the most likely graph at that graph's most likely pose (unmeasured).
+    fn newcomers(&mut self, structures: Vec<Structure>, count: usize) -> Vec<GraphBelief> {
+        let template = self.best_particle();
+        structures
+            .into_iter()
+            .map(|structure| {
+                let mut particles = initial_particles(
+                    &structure,
+                    &self.model,
+                    count,
+                    self.config.initialization,
+                    self.config.estimate_yaw,
+                    &self.points,
+                    &mut self.rng,
+                );
+                if let Some((from, best)) = &template {
+                    for fresh in &mut particles {
+                        for i in 0..structure.parents.len() {
+                            if structure.parents[i] == from.parents[i]
+                                && matches!(
+                                    from.parents[i],
+                                    Parent::Table | Parent::On(_) | Parent::In(_)
+                                )
+                            {
+                                fresh.poses[i] = best.poses[i];
                             }
                         }
                     }
                 }
-            }
-        }
+                let class = structure.class_key(&self.model.objects);
+                GraphBelief {
+                    structure,
+                    class,
+                    particles,
+                    log_evidence: f64::NEG_INFINITY,
+                }
+            })
+            .collect()
     }
 
     /// The most likely graph's structure and its most likely particle.
