@@ -4,8 +4,9 @@
 //! judged in the ground truth up to identical objects. Prints markdown tables and writes one
 //! JSON line per run to `benches/results/agent-trials.jsonl`.
 //!
-//! `cargo run --release --example evaluate_agent -- [SEEDS] [--problems]` (default 1 seed a
-//! task; `--problems` runs the scenes of `problems/` instead).
+//! `cargo run --release --example evaluate_agent -- [SEEDS] [--problems] [--only NAME,...]
+//! [--log PATH]` (default 1 seed a task; `--problems` runs the scenes of `problems/` instead;
+//! `--only` runs the named tasks alone; `--log` writes the JSON lines there instead).
 
 use apf::agent::AgentConfig;
 use apf::eval::agent::{tasks, trial, TrialResult};
@@ -65,22 +66,38 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args.iter().find_map(|a| a.parse().ok()).unwrap_or(1);
+    let seeds: u64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(1);
     let database = GeometryDb::bundled();
     let domain = parse_domain(BUNDLED_DOMAIN).expect("the bundled domain parses");
-    let scenes = if args.iter().any(|a| a == "--problems") {
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+    };
+    let mut scenes = if args.iter().any(|a| a == "--problems") {
         problem_scenes(&database)
     } else {
         tasks(&database).expect("the evaluation tasks are scenes")
     };
-    let mut log = std::fs::File::create("benches/results/agent-trials.jsonl").expect("writable");
+    // A task's seeds follow its place in the whole list, so `--only` reruns the same runs.
+    let mut indices: Vec<u64> = (0..scenes.len() as u64).collect();
+    if let Some(only) = value("--only") {
+        let keep: Vec<bool> = scenes
+            .iter()
+            .map(|s| only.split(',').any(|name| name == s.name))
+            .collect();
+        indices.retain(|i| keep[*i as usize]);
+        scenes.retain(|s| only.split(',').any(|name| name == s.name));
+    }
+    let log_path = value("--log").map_or("benches/results/agent-trials.jsonl", |p| p.as_str());
+    let mut log = std::fs::File::create(log_path).expect("writable");
     // Task by task, each under the three conditions, so a run cut short covers them evenly.
     let mut results: Vec<Vec<Vec<TrialResult>>> = vec![Vec::new(); CONDITIONS.len()];
-    for (index, scene) in scenes.iter().enumerate() {
+    for (index, scene) in indices.iter().zip(&scenes) {
         for (c, (label, make)) in CONDITIONS.iter().enumerate() {
             let runs: Vec<TrialResult> = (0..seeds)
                 .map(|s| {
-                    let seed = index as u64 * 100 + s;
+                    let seed = index * 100 + s;
                     let result = trial(
                         scene,
                         &domain,
@@ -96,6 +113,11 @@ fn main() {
                         "condition": label, "seed": seed,
                         "succeeded": result.succeeded(), "minimal": result.minimal(),
                         "actions": result.outcome.actions, "fewest": result.fewest_actions,
+                        "minimal_up_to_failures": result.minimal_up_to_failures(),
+                        "wasted_actions": result.wasted_actions,
+                        "failed_grasps": result.failed_grasps,
+                        "update_seconds": result.outcome.steps.iter().map(|s| s.update_seconds).collect::<Vec<_>>(),
+                        "estimation_seconds": result.outcome.steps.iter().map(|s| s.estimation_seconds).collect::<Vec<_>>(),
                         "replans": result.outcome.replans, "looks": result.outcome.looks,
                         "runner_up_looks": result.outcome.runner_up_looks,
                         "failures_noticed": result.outcome.failures_noticed,
@@ -119,8 +141,8 @@ fn main() {
 
 fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u64) {
     println!("\n### {label}\n");
-    println!("| task | objects | reached | fewest actions | actions (fewest) | replans | looks (runner-up) | failures noticed | max time | stop |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+    println!("| task | objects | reached | fewest actions | fewest up to failed grasps | actions (fewest) | replans | looks (runner-up) | failures noticed | max time | stop |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for (scene, results) in scenes.iter().zip(per_task) {
         let count = |f: fn(&TrialResult) -> bool| results.iter().filter(|r| f(r)).count();
         let mut actions: Vec<usize> = results.iter().map(|r| r.outcome.actions).collect();
@@ -132,11 +154,12 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
             .map(|r| r.outcome.message.clone())
             .collect();
         println!(
-            "| {} | {} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} ({}) | {} | {:.1} s | {} |",
+            "| {} | {} | {}/{seeds} | {}/{seeds} | {}/{seeds} | {} ({}) | {} | {} ({}) | {} | {:.1} s | {} |",
             scene.name,
             scene.graph.object_count(),
             count(TrialResult::succeeded),
             count(TrialResult::minimal),
+            count(TrialResult::minimal_up_to_failures),
             actions[actions.len() / 2],
             results[0]
                 .fewest_actions
@@ -159,6 +182,7 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
     let n = all.len();
     let reached = all.iter().filter(|r| r.succeeded()).count();
     let minimal = all.iter().filter(|r| r.minimal()).count();
+    let up_to_failures = all.iter().filter(|r| r.minimal_up_to_failures()).count();
     let mut times: Vec<f64> = all.iter().map(|r| r.seconds).collect();
     times.sort_by(f64::total_cmp);
     let mut estimates: Vec<f64> = all
@@ -166,15 +190,24 @@ fn table(label: &str, scenes: &[Scene], per_task: &[Vec<TrialResult>], seeds: u6
         .flat_map(|r| r.outcome.steps.iter().map(|s| s.estimation_seconds))
         .collect();
     estimates.sort_by(f64::total_cmp);
+    let mut updates: Vec<f64> = all
+        .iter()
+        .flat_map(|r| r.outcome.steps.iter().map(|s| s.update_seconds))
+        .collect();
+    updates.sort_by(f64::total_cmp);
     println!(
-        "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s; estimate per step (looks included) median {:.2} s, p90 {:.2} s, max {:.2} s.**",
+        "\n**{label}: {reached}/{n} reached ({:.0}%), {minimal}/{n} with the fewest actions ({:.0}%), {up_to_failures}/{n} with the fewest from wherever failed grasps left the world ({:.0}%); time per run median {:.1} s, p90 {:.1} s, max {:.1} s; estimate per step (looks included) median {:.2} s, p90 {:.2} s, max {:.2} s; belief update after an action median {:.2} s, p90 {:.2} s, max {:.2} s.**",
         100.0 * reached as f64 / n as f64,
         100.0 * minimal as f64 / n as f64,
+        100.0 * up_to_failures as f64 / n as f64,
         quantile(&times, 0.5),
         quantile(&times, 0.9),
         quantile(&times, 1.0),
         quantile(&estimates, 0.5),
         quantile(&estimates, 0.9),
-        quantile(&estimates, 1.0)
+        quantile(&estimates, 1.0),
+        quantile(&updates, 0.5),
+        quantile(&updates, 0.9),
+        quantile(&updates, 1.0)
     );
 }

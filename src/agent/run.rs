@@ -64,6 +64,10 @@ pub struct AgentConfig {
     /// scenes of many graphs (a 6-object scene has about 400, 1,500 with an optional block; each
     /// comes back with its own particles when the belief is brought in line after an action).
     pub particle_budget: usize,
+    /// Particles for a sampled belief's graphs together (past the enumeration budget, the
+    /// filter's `sampled_graphs`, e.g. 6 objects and an optional seventh): its graph moves need
+    /// many iterations within the time limit more than many particles a graph.
+    pub sampled_particles: usize,
     /// A runner-up graph at least this probable is planned from too; when its first action
     /// differs from the MAP's (up to identical objects), the agent looks again.
     pub runner_up_above: f64,
@@ -91,7 +95,7 @@ impl Default for AgentConfig {
             filter: FilterConfig {
                 // A step's estimate (and each look) stops after 5 s with what it has: in a
                 // 6-object scene a run to convergence took up to a minute.
-                time_limit: Some(5.0),
+                time_limit: Some(4.0),
                 temperature: Some(10.0),
                 likelihood: crate::filter::LikelihoodModel::Robust {
                     missing: 0.0,
@@ -105,9 +109,10 @@ impl Default for AgentConfig {
             placement_spread: 0.004,
             look_below: 0.5,
             max_looks: 2,
-            look_seconds: 5.0,
+            look_seconds: 4.0,
             runner_up_above: 0.1,
             particle_budget: 4000,
+            sampled_particles: 1600,
         }
     }
 }
@@ -155,6 +160,9 @@ pub struct StepRecord {
     pub events: Vec<String>,
     /// Seconds spent estimating.
     pub estimation_seconds: f64,
+    /// Seconds the belief took to take in the action and the image after it
+    /// ([`Belief::update`]).
+    pub update_seconds: f64,
     /// Seconds spent planning.
     pub planning_seconds: f64,
 }
@@ -359,6 +367,7 @@ impl<'a> Agent<'a> {
             action_succeeded: None,
             events,
             estimation_seconds,
+            update_seconds: 0.0,
             planning_seconds: 0.0,
         };
         let observation = self.observation.clone();
@@ -664,8 +673,10 @@ impl<'a> Agent<'a> {
         }
         self.observation = world.observe().downsampled(self.config.filter.downsample);
         let acted = succeeded.then_some((&action, self.config.placement_spread));
+        let start = Instant::now();
         self.belief
             .update(acted, self.observation.clone(), &self.held, !succeeded)?;
+        record.update_seconds = start.elapsed().as_secs_f64();
         Ok(stop)
     }
 
@@ -783,7 +794,8 @@ fn particles_per_graph(task: &Task, database: &GeometryDb, config: &AgentConfig)
         database,
         config.filter.enumeration_budget,
     ) else {
-        return wanted;
+        let share = config.sampled_particles / config.filter.sampled_graphs.max(1);
+        return wanted.min(share.max(20));
     };
     let share = config.particle_budget / graphs.len().max(1);
     wanted.min(share.max(20))

@@ -4,13 +4,15 @@
 use crate::agent::goal::{failing_facts, fewest_actions, holds_up_to_identical};
 use crate::agent::identical::{classes, variants};
 use crate::agent::placement::{fits, fits_domain, with_pairs, FITS, ROOM_ON};
-use crate::agent::{run, AgentConfig, AgentError, Observer, RunOutcome, Task};
+use crate::agent::{
+    run, AgentConfig, AgentError, Observer, Proprioception, RobotAction, RunOutcome, Task, World,
+};
 use crate::filter::{known_objects, KnownObject};
 use crate::geometry::GeometryDb;
-use crate::pddl::ast::Domain;
+use crate::pddl::ast::{Domain, Formula};
 use crate::scene::SceneGraph;
 use crate::scene::{write_problem, PoseFluents, Scene};
-use crate::sensor::Camera;
+use crate::sensor::{Camera, DepthImage};
 use crate::sim::{SimConfig, SimWorld};
 use serde::Serialize;
 use std::time::Instant;
@@ -28,6 +30,13 @@ pub struct TrialResult {
     /// The fewest actions that reach the goal from the initial ground truth (up to identical
     /// objects).
     pub fewest_actions: Option<usize>,
+    /// Grasps the world made fail (the failure rate), each a wasted action not the agent's.
+    pub failed_grasps: usize,
+    /// The actions, the failed grasps aside, that did not bring the ground truth one action
+    /// closer to the goal (the fewest actions from before it less one), `None` where the
+    /// fewest from some state could not be counted. 0 for a run that took the fewest actions
+    /// possible from wherever the failures left the world.
+    pub wasted_actions: Option<usize>,
     /// The ground truth at the start, as tabletop axioms.
     pub truth_start: String,
     /// The ground truth at the end, as tabletop axioms.
@@ -49,6 +58,90 @@ impl TrialResult {
     pub fn minimal(&self) -> bool {
         self.succeeded() && Some(self.outcome.actions) == self.fewest_actions
     }
+
+    /// Whether it succeeded with the fewest actions from wherever failed grasps left the world:
+    /// no action wasted but those.
+    pub fn minimal_up_to_failures(&self) -> bool {
+        self.succeeded() && self.wasted_actions == Some(0)
+    }
+}
+
+/// The world as the agent meets it, the ground truth before and after each action recorded.
+struct Recorder<'w> {
+    world: &'w mut SimWorld,
+    actions: Vec<Transition>,
+}
+
+/// One action in the ground truth.
+struct Transition {
+    before: SceneGraph,
+    after: SceneGraph,
+    /// Whether the world made the grasp fail (the failure rate).
+    failed_grasp: bool,
+}
+
+impl World for Recorder<'_> {
+    fn camera(&self) -> Camera {
+        self.world.camera()
+    }
+
+    fn observe(&mut self) -> DepthImage {
+        self.world.observe()
+    }
+
+    fn execute(&mut self, action: &RobotAction) -> Proprioception {
+        let before = self.world.truth().clone();
+        let failed = self.world.failed_grasps();
+        let feeling = self.world.execute(action);
+        self.actions.push(Transition {
+            before,
+            after: self.world.truth().clone(),
+            failed_grasp: self.world.failed_grasps() > failed,
+        });
+        feeling
+    }
+
+    fn events(&mut self) -> Vec<String> {
+        self.world.events()
+    }
+}
+
+/// The fewest actions that reach `goal` from `graph` (up to identical objects), counted as
+/// the agent plans: place-in only where the outline fits the empty floor; every top counts as
+/// roomy (the fewest actions ignore what stands beside a support).
+fn fewest_from(
+    graph: &SceneGraph,
+    goal: &Formula,
+    domain: &Domain,
+    database: &GeometryDb,
+) -> Option<usize> {
+    let scene = Scene {
+        name: "fewest".into(),
+        graph: graph.clone(),
+        goal: goal.clone(),
+    };
+    let problem = write_problem(&scene, database, PoseFluents::Omit);
+    let goals = variants(goal, &classes(&known_objects(graph)));
+    let (fits, room) = outline_fits(graph, database);
+    let offered = with_pairs(&with_pairs(&problem, FITS, &fits), ROOM_ON, &room);
+    fewest_actions(&fits_domain(domain), &offered, &goals)
+}
+
+/// The actions, failed grasps aside, after which the fewest actions to the goal were not one
+/// less than before (`None` where a count failed).
+fn wasted_actions(
+    actions: &[Transition],
+    goal: &Formula,
+    domain: &Domain,
+    database: &GeometryDb,
+) -> Option<usize> {
+    let mut wasted = 0;
+    for action in actions.iter().filter(|a| !a.failed_grasp) {
+        let before = fewest_from(&action.before, goal, domain, database)?;
+        let after = fewest_from(&action.after, goal, domain, database)?;
+        wasted += (after + 1 != before) as usize;
+    }
+    Some(wasted)
 }
 
 /// Runs the agent on a scene (its graph the ground truth, its goal the user's) in a simulated
@@ -86,17 +179,18 @@ pub fn trial(
             .unwrap_or("table-top")
             .to_string(),
     };
-    let goals = variants(&scene.goal, &classes(&known_objects(&scene.graph)));
     let start_problem = write_problem(scene, database, PoseFluents::Omit);
-    // Counted as the agent plans: place-in only where the outline fits the empty floor; every
-    // top counts as roomy (the fewest actions ignore what stands beside a support).
-    let (fits, room) = outline_fits(&scene.graph, database);
-    let offered = with_pairs(&with_pairs(&start_problem, FITS, &fits), ROOM_ON, &room);
-    let fewest = fewest_actions(&fits_domain(domain), &offered, &goals);
+    let fewest = fewest_from(&scene.graph, &scene.goal, domain, database);
     let mut world = SimWorld::new(scene.graph.clone(), database.clone(), camera, sim)?;
+    let mut recorder = Recorder {
+        world: &mut world,
+        actions: Vec::new(),
+    };
     let start = Instant::now();
-    let outcome = run(&mut world, &task, database, agent, observer)?;
+    let outcome = run(&mut recorder, &task, database, agent, observer)?;
     let seconds = start.elapsed().as_secs_f64();
+    let actions = recorder.actions;
+    let wasted = wasted_actions(&actions, &scene.goal, domain, database);
     let truth = Scene {
         name: scene.name.clone(),
         graph: world.truth().clone(),
@@ -109,6 +203,8 @@ pub fn trial(
         goal_in_truth: holds_up_to_identical(domain, &end_problem, &end_goals),
         failing_in_truth: failing_facts(domain, &end_problem, &end_goals),
         fewest_actions: fewest,
+        failed_grasps: actions.iter().filter(|a| a.failed_grasp).count(),
+        wasted_actions: wasted,
         truth_start: init_text(&start_problem),
         truth_end: init_text(&end_problem),
         events: world.events.clone(),

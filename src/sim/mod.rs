@@ -66,6 +66,8 @@ pub struct SimWorld {
     pub events: Vec<String>,
     /// The events since [`World::events`] last took them.
     pending: Vec<String>,
+    /// Grasps that failed by the configured failure rate (not for want of an object).
+    failed_grasps: usize,
 }
 
 /// How far (metres) a commanded grasp point may be from an object's true base centre.
@@ -94,12 +96,19 @@ impl SimWorld {
             observations: 0,
             events: Vec::new(),
             pending: Vec::new(),
+            failed_grasps: 0,
         })
     }
 
     /// The ground truth.
     pub fn truth(&self) -> &SceneGraph {
         &self.truth
+    }
+
+    /// Grasps so far that failed by [`SimConfig::failure_rate`] (the object dropped to a free
+    /// spot), not for want of an object where the robot grasped.
+    pub fn failed_grasps(&self) -> usize {
+        self.failed_grasps
     }
 
     fn robot(&self) -> Option<NodeId> {
@@ -321,6 +330,7 @@ impl World for SimWorld {
                     .random_bool(self.config.failure_rate.clamp(0.0, 1.0))
                 {
                     self.drop_somewhere(id);
+                    self.failed_grasps += 1;
                     self.event(format!(
                         "grasp of `{name}` failed: it dropped to a free spot"
                     ));
