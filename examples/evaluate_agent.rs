@@ -5,8 +5,9 @@
 //! JSON line per run to `benches/results/agent-trials.jsonl`.
 //!
 //! `cargo run --release --example evaluate_agent -- [SEEDS] [--problems] [--only NAME,...]
-//! [--log PATH]` (default 1 seed a task; `--problems` runs the scenes of `problems/` instead;
-//! `--only` runs the named tasks alone; `--log` writes the JSON lines there instead).
+//! [--log PATH] [--runner-up-above P] [--runner-up-within S]` (default 1 seed a task;
+//! `--problems` runs the scenes of `problems/` instead; `--only` runs the named tasks alone;
+//! `--log` writes the JSON lines there instead; the last two set the agent's runner-up look).
 
 use apf::agent::AgentConfig;
 use apf::eval::agent::{tasks, trial, TrialResult};
@@ -89,6 +90,9 @@ fn main() {
         indices.retain(|i| keep[*i as usize]);
         scenes.retain(|s| only.split(',').any(|name| name == s.name));
     }
+    let number = |flag: &str| value(flag).and_then(|v| v.parse::<f64>().ok());
+    let (above, within) = (number("--runner-up-above"), number("--runner-up-within"));
+    let defaults = AgentConfig::default();
     let log_path = value("--log").map_or("benches/results/agent-trials.jsonl", |p| p.as_str());
     let mut log = std::fs::File::create(log_path).expect("writable");
     // Task by task, each under the three conditions, so a run cut short covers them evenly.
@@ -104,7 +108,11 @@ fn main() {
                         &database,
                         Camera::kinect_pr2(),
                         make(seed),
-                        &AgentConfig::seeded(seed),
+                        &AgentConfig {
+                            runner_up_above: above.unwrap_or(defaults.runner_up_above),
+                            runner_up_within: within.or(defaults.runner_up_within),
+                            ..AgentConfig::seeded(seed)
+                        },
                         &mut |_, _, _| {},
                     )
                     .expect("runs");

@@ -104,6 +104,20 @@ fn failed_grasps_are_recovered_by_replanning() {
             "{name}: {failures} failures, {} replans",
             result.outcome.replans
         );
+        assert_eq!(
+            result.failed_grasps, failures,
+            "{name}: {:?}",
+            result.events
+        );
+        // From wherever a slip left the object, the fewest actions: no action but the failed
+        // grasps themselves failed to bring the truth one action closer to the goal.
+        assert_eq!(
+            result.wasted_actions,
+            Some(0),
+            "{name}, seed {seed}: {} actions, {:?}",
+            result.outcome.actions,
+            result.events
+        );
     }
     assert!(replans > 0, "some grasp failed and the agent replanned");
 }

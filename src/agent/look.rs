@@ -52,29 +52,47 @@ impl fmt::Display for Doubt {
     }
 }
 
+/// When the runner-up graph is a contender: at least `above` probable, or — with `within` —
+/// its own estimate explains the image (a good fit) and leaves at most `within` more of its
+/// valid pixels unexplained than the MAP's does (the image barely tells them apart, however
+/// peaked the posterior).
+#[derive(Clone, Copy, Debug)]
+pub struct Contender {
+    /// The probability from which the runner-up counts.
+    pub above: f64,
+    /// The share of the image's pixels by which the runner-up's fit may trail the MAP's.
+    pub within: Option<f64>,
+}
+
 /// The runner-up graph's own estimate (its mean poses, as if it were the MAP) and its
-/// probability, when that is at least `above`.
+/// probability, when it is a contender.
 pub fn runner_up(
     belief: &Belief,
     estimate: &Estimate,
     config: &FilterConfig,
-    above: f64,
+    contender: Contender,
 ) -> Option<(Estimate, f64)> {
     let second = estimate.posterior.get(1)?;
-    if second.probability < above {
-        return None;
-    }
     let graph = belief.graphs().iter().find(|g| g.class == second.class)?;
     let convergence = config.convergence;
-    let own = estimate::estimate(
-        std::slice::from_ref(graph),
-        belief.model(),
-        convergence.map_mass,
-        convergence.pose_std,
-        belief.temperature(),
-        config.estimate_yaw,
-    );
-    Some((own, second.probability))
+    let own = || {
+        estimate::estimate(
+            std::slice::from_ref(graph),
+            belief.model(),
+            convergence.map_mass,
+            convergence.pose_std,
+            belief.temperature(),
+            config.estimate_yaw,
+        )
+    };
+    if second.probability >= contender.above {
+        return Some((own(), second.probability));
+    }
+    let within = contender.within?;
+    let own = own();
+    let fit = belief.fit(&own);
+    (fit.good && fit.explained >= estimate.fit.explained - within)
+        .then_some((own, second.probability))
 }
 
 /// A plan step's text with every object of a class of identical objects named by its geometry,

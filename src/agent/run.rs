@@ -7,7 +7,7 @@
 use super::act::{floor_spot, room_on, translate, Translated};
 use super::goal::{holds_up_to_identical, plan_up_to_identical, Planned};
 use super::identical::{classes, variants};
-use super::look::{runner_up, up_to_identical, Doubt};
+use super::look::{runner_up, up_to_identical, Contender, Doubt};
 use super::placement::{fits_domain, misfit, pack, with_pairs, Misfit, FITS, ROOM_ON};
 use super::world::{RobotAction, World};
 use crate::filter::hypotheses::enumerate;
@@ -71,6 +71,10 @@ pub struct AgentConfig {
     /// A runner-up graph at least this probable is planned from too; when its first action
     /// differs from the MAP's (up to identical objects), the agent looks again.
     pub runner_up_above: f64,
+    /// A less probable runner-up counts too when its own estimate explains the image and its
+    /// explained share of the pixels trails the MAP's by at most this much (`None`: by the
+    /// probability alone).
+    pub runner_up_within: Option<f64>,
 }
 
 impl AgentConfig {
@@ -111,6 +115,7 @@ impl Default for AgentConfig {
             max_looks: 2,
             look_seconds: 4.0,
             runner_up_above: 0.1,
+            runner_up_within: Some(0.005),
             particle_budget: 4000,
             sampled_particles: 1600,
         }
@@ -449,7 +454,10 @@ impl<'a> Agent<'a> {
             &self.belief,
             estimate,
             &self.config.filter,
-            self.config.runner_up_above,
+            Contender {
+                above: self.config.runner_up_above,
+                within: self.config.runner_up_within,
+            },
         )?;
         let runner_up = self.first_action(&second)?;
         let map = self.first_action(estimate)?;
