@@ -7,7 +7,7 @@
 use super::act::{floor_spot, room_on, translate, Translated};
 use super::goal::{holds_up_to_identical, plan_up_to_identical, Planned};
 use super::identical::{classes, variants};
-use super::look::{runner_up, up_to_identical, Doubt};
+use super::look::{runner_up, up_to_identical, Contender, Doubt};
 use super::placement::{fits_domain, misfit, pack, with_pairs, Misfit, FITS, ROOM_ON};
 use super::world::{RobotAction, World};
 use crate::filter::hypotheses::enumerate;
@@ -64,9 +64,17 @@ pub struct AgentConfig {
     /// scenes of many graphs (a 6-object scene has about 400, 1,500 with an optional block; each
     /// comes back with its own particles when the belief is brought in line after an action).
     pub particle_budget: usize,
+    /// Particles for a sampled belief's graphs together (past the enumeration budget, the
+    /// filter's `sampled_graphs`, e.g. 6 objects and an optional seventh): its graph moves need
+    /// many iterations within the time limit more than many particles a graph.
+    pub sampled_particles: usize,
     /// A runner-up graph at least this probable is planned from too; when its first action
     /// differs from the MAP's (up to identical objects), the agent looks again.
     pub runner_up_above: f64,
+    /// A less probable runner-up counts too when its own estimate explains the image and its
+    /// explained share of the pixels trails the MAP's by at most this much (`None`: by the
+    /// probability alone).
+    pub runner_up_within: Option<f64>,
 }
 
 impl AgentConfig {
@@ -91,7 +99,7 @@ impl Default for AgentConfig {
             filter: FilterConfig {
                 // A step's estimate (and each look) stops after 5 s with what it has: in a
                 // 6-object scene a run to convergence took up to a minute.
-                time_limit: Some(5.0),
+                time_limit: Some(4.0),
                 temperature: Some(10.0),
                 likelihood: crate::filter::LikelihoodModel::Robust {
                     missing: 0.0,
@@ -105,9 +113,11 @@ impl Default for AgentConfig {
             placement_spread: 0.004,
             look_below: 0.5,
             max_looks: 2,
-            look_seconds: 5.0,
+            look_seconds: 4.0,
             runner_up_above: 0.1,
+            runner_up_within: Some(0.005),
             particle_budget: 4000,
+            sampled_particles: 1600,
         }
     }
 }
@@ -155,6 +165,9 @@ pub struct StepRecord {
     pub events: Vec<String>,
     /// Seconds spent estimating.
     pub estimation_seconds: f64,
+    /// Seconds the belief took to take in the action and the image after it
+    /// ([`Belief::update`]).
+    pub update_seconds: f64,
     /// Seconds spent planning.
     pub planning_seconds: f64,
 }
@@ -359,6 +372,7 @@ impl<'a> Agent<'a> {
             action_succeeded: None,
             events,
             estimation_seconds,
+            update_seconds: 0.0,
             planning_seconds: 0.0,
         };
         let observation = self.observation.clone();
@@ -440,7 +454,10 @@ impl<'a> Agent<'a> {
             &self.belief,
             estimate,
             &self.config.filter,
-            self.config.runner_up_above,
+            Contender {
+                above: self.config.runner_up_above,
+                within: self.config.runner_up_within,
+            },
         )?;
         let runner_up = self.first_action(&second)?;
         let map = self.first_action(estimate)?;
@@ -664,8 +681,10 @@ impl<'a> Agent<'a> {
         }
         self.observation = world.observe().downsampled(self.config.filter.downsample);
         let acted = succeeded.then_some((&action, self.config.placement_spread));
+        let start = Instant::now();
         self.belief
             .update(acted, self.observation.clone(), &self.held, !succeeded)?;
+        record.update_seconds = start.elapsed().as_secs_f64();
         Ok(stop)
     }
 
@@ -783,7 +802,8 @@ fn particles_per_graph(task: &Task, database: &GeometryDb, config: &AgentConfig)
         database,
         config.filter.enumeration_budget,
     ) else {
-        return wanted;
+        let share = config.sampled_particles / config.filter.sampled_graphs.max(1);
+        return wanted.min(share.max(20));
     };
     let share = config.particle_budget / graphs.len().max(1);
     wanted.min(share.max(20))
