@@ -514,3 +514,36 @@ fn objects_held_fixed_render_as_the_whole_scene_and_bar_the_moving_ones() {
         }
     }
 }
+
+/// Generated scenes the assignment search once got wrong: a block left out of the group that
+/// shows it (its cloud's evidence had missed the polished MAP particle; 3008), and a group
+/// seen two blocks high that no single move could fill (4001, 6000).
+#[test]
+fn generated_scenes_the_assignment_search_once_missed_are_right() {
+    use apf::eval::clutter::ClutterScene;
+    use rand::SeedableRng;
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    for seed in [3008u64, 4001, 6000] {
+        let generator = ClutterScene {
+            objects: (seed / 1000) as usize,
+            ..ClutterScene::default()
+        };
+        let truth = generator.draw(
+            &database,
+            &camera,
+            &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
+        );
+        let (model, config, observation) = setup(&truth, seed);
+        let true_class = apf::filter::structure_of(&truth, &model.objects, &model.robots)
+            .class_key(&model.objects);
+        let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+        let estimate = belief.run(|_| {});
+        assert_eq!(
+            true_class.as_str(),
+            estimate.map_class(),
+            "scene {seed}: assignment {:?}",
+            belief.assignment()
+        );
+    }
+}
