@@ -19,6 +19,15 @@
 //! `goal_zone_detection`): the zone stays small, and on depot and elevators A* expands a third
 //! to two thirds of the states it did without.
 //!
+//! The cut's operators are those entering the zone whose supporter the state reaches outside
+//! it. Fast Downward searches forward from the state for them every round, and on logistics
+//! and gripper that search was most of LM-cut's time. Here each such supporter is first
+//! followed back along the operators that gave it its h_max to a fact known reached; where
+//! that chain is blocked, a search back over its achievers decides it (an unreachable fact has
+//! only unreachable ancestors, so the search back stays among them). Only where that runs
+//! past a budget of one look per operator is the forward search made. The cut is the same set:
+//! the recomputing oracle always searches forward.
+//!
 //! LM-cut's value depends on how ties between equally costly preconditions are broken. Here
 //! the choice function is canonical — the costliest precondition, the highest fact id (the
 //! last in the operator's sorted list) among equals — so the incremental update and
@@ -71,14 +80,30 @@ pub struct LmCut {
     supporter_cost: Vec<u64>,
     /// The supporters the goal zone's marking replaced this round, to put back after the cut.
     replaced: Vec<(u32, u32)>,
+    /// Per operator, the last round in which it had an effect in the goal zone.
+    into_zone: Vec<u32>,
+    /// This evaluation round's number, for `into_zone`.
+    round: u32,
+    /// The operators with an effect in the goal zone, this round.
+    entering: Vec<u32>,
     /// Per fact, the operators it supports: the cut's search and the incremental update walk
     /// these instead of every operator a fact is a precondition of.
     supported: SupportLists,
     // Per fact.
     hmax: Vec<u64>,
+    /// The operator that gave the fact its h_max (`NONE` for the state's facts).
+    reached_by: Vec<u32>,
+    /// What the cut's search knows of the fact this round: reachable from the state outside the
+    /// goal zone (`proven`), not shown so by following h_max back (`proven + 1`), unreachable
+    /// (`proven + 2`), seen by the search back now under way (`proven + 3`); anything else is
+    /// unknown.
+    proof: Vec<u32>,
+    proven: u32,
     zone: Vec<Zone>,
     queue: MonotoneQueue,
     stack: Vec<u32>,
+    /// The facts [`Self::prove_reachable`] follows.
+    chain: Vec<u32>,
     cut: Vec<u32>,
 }
 
@@ -129,17 +154,24 @@ impl LmCut {
             supporter: vec![NONE; count],
             supporter_cost: vec![INFINITE; count],
             replaced: Vec::new(),
+            into_zone: vec![0; count],
+            round: 0,
+            entering: Vec::new(),
             supported: SupportLists::new(all_facts, count),
             hmax: vec![INFINITE; all_facts],
+            reached_by: vec![NONE; all_facts],
+            proof: vec![0; all_facts],
+            proven: 0,
             zone: vec![Zone::Unmarked; all_facts],
             queue: MonotoneQueue::default(),
             stack: Vec::new(),
+            chain: Vec::new(),
             cut: Vec::new(),
         })
     }
 
-    /// LM-cut with h_max recomputed from scratch after every cut: slower, and the oracle the
-    /// tests hold [`Heuristic::evaluate`] (incremental) to.
+    /// LM-cut with h_max recomputed from scratch after every cut and each cut found by a search
+    /// from the state: slower, and the oracle the tests hold [`Heuristic::evaluate`] to.
     pub fn evaluate_recomputing(&mut self, state: &[u64]) -> Option<u64> {
         self.run(state, false)
     }
@@ -154,7 +186,7 @@ impl LmCut {
         let mut total = 0u64;
         while self.hmax[goal] != 0 {
             self.mark_goal_zone();
-            self.find_cut(state);
+            self.find_cut(state, incremental);
             for index in (0..self.replaced.len()).rev() {
                 let (op, supporter) = self.replaced[index];
                 self.set_supporter(op as usize, supporter);
@@ -184,12 +216,13 @@ impl LmCut {
         Some(total)
     }
 
-    /// Lowers `fact`'s h_max to `cost` if that is cheaper.
+    /// Lowers `fact`'s h_max to `cost`, reached by operator `op`, if that is cheaper.
     #[inline]
-    fn reach(hmax: &mut [u64], queue: &mut MonotoneQueue, fact: u32, cost: u64) {
-        if cost < hmax[fact as usize] {
-            hmax[fact as usize] = cost;
-            queue.push(cost, fact);
+    fn reach(&mut self, fact: u32, cost: u64, op: u32) {
+        if cost < self.hmax[fact as usize] {
+            self.hmax[fact as usize] = cost;
+            self.reached_by[fact as usize] = op;
+            self.queue.push(cost, fact);
         }
     }
 
@@ -234,17 +267,16 @@ impl LmCut {
         self.queue.clear();
         self.unsatisfied
             .copy_from_slice(&self.relaxed.precondition_count);
-        let (hmax, queue) = (&mut self.hmax, &mut self.queue);
         for_each_true(state, self.relaxed.task_facts, |fact| {
-            Self::reach(hmax, queue, fact, 0)
+            self.reach(fact, 0, NONE)
         });
-        Self::reach(hmax, queue, self.relaxed.init_fact, 0);
+        self.reach(self.relaxed.init_fact, 0, NONE);
         while let Some((cost, fact)) = self.queue.pop() {
             if cost > self.hmax[fact as usize] {
                 continue;
             }
-            for &op in self.relaxed.precondition_of.get(fact as usize) {
-                let op = op as usize;
+            for slot in 0..self.relaxed.precondition_of.get(fact as usize).len() {
+                let op = self.relaxed.precondition_of.get(fact as usize)[slot] as usize;
                 // `cost` never falls below an earlier precondition's: it is a new maximum,
                 // or ties it.
                 if cost > self.supporter_cost[op] || fact > self.supporter[op] {
@@ -254,8 +286,9 @@ impl LmCut {
                 self.unsatisfied[op] -= 1;
                 if self.unsatisfied[op] == 0 {
                     let reached = cost + self.cost[op];
-                    for &effect in self.relaxed.effect.get(op) {
-                        Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
+                    for slot in 0..self.relaxed.effect.get(op).len() {
+                        let effect = self.relaxed.effect.get(op)[slot];
+                        self.reach(effect, reached, op as u32);
                     }
                 }
             }
@@ -280,8 +313,9 @@ impl LmCut {
         for index in 0..self.cut.len() {
             let op = self.cut[index] as usize;
             let reached = self.supporter_cost[op] + self.cost[op];
-            for &effect in self.relaxed.effect.get(op) {
-                Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
+            for slot in 0..self.relaxed.effect.get(op).len() {
+                let effect = self.relaxed.effect.get(op)[slot];
+                self.reach(effect, reached, op as u32);
             }
         }
         while let Some((cost, fact)) = self.queue.pop() {
@@ -300,8 +334,9 @@ impl LmCut {
                 self.choose_supporter(op);
                 if self.supporter_cost[op] < before {
                     let reached = self.supporter_cost[op] + self.cost[op];
-                    for &effect in self.relaxed.effect.get(op) {
-                        Self::reach(&mut self.hmax, &mut self.queue, effect, reached);
+                    for slot in 0..self.relaxed.effect.get(op).len() {
+                        let effect = self.relaxed.effect.get(op)[slot];
+                        self.reach(effect, reached, op as u32);
                     }
                 }
             }
@@ -316,12 +351,18 @@ impl LmCut {
     fn mark_goal_zone(&mut self) {
         let goal = self.relaxed.goal_fact;
         self.replaced.clear();
+        self.entering.clear();
+        self.next_round();
         self.zone[goal as usize] = Zone::Goal;
         self.stack.clear();
         self.stack.push(goal);
         while let Some(fact) = self.stack.pop() {
             for slot in 0..self.relaxed.achievers.get(fact as usize).len() {
                 let op = self.relaxed.achievers.get(fact as usize)[slot] as usize;
+                if self.into_zone[op] != self.round {
+                    self.into_zone[op] = self.round;
+                    self.entering.push(op as u32);
+                }
                 if self.cost[op] != 0 || self.supporter[op] == NONE {
                     continue;
                 }
@@ -361,9 +402,140 @@ impl LmCut {
             .unwrap_or(current)
     }
 
+    /// Starts a new round of `into_zone` and `proof` marks.
+    fn next_round(&mut self) {
+        if self.round == u32::MAX {
+            self.into_zone.fill(0);
+            self.round = 0;
+        }
+        self.round += 1;
+        if self.proven >= u32::MAX - 4 {
+            self.proof.fill(0);
+            self.proven = 0;
+        }
+        self.proven += 4;
+    }
+
+    /// Whether the cut's search from the state reaches `fact` without entering the goal zone,
+    /// decided without that search where it can be: first by following the operators that gave
+    /// each fact its h_max back to a fact known reachable, then by a search back over every
+    /// achiever's supporter. `None` where `budget` (achievers looked at) runs out first.
+    fn reachable(&mut self, fact: u32, budget: &mut usize) -> Option<bool> {
+        if self.zone[fact as usize] == Zone::BeforeGoal || self.proof[fact as usize] == self.proven
+        {
+            return Some(true);
+        }
+        if self.proof[fact as usize] == self.proven + 2 {
+            return Some(false);
+        }
+        if self.follow_reached_by(fact) {
+            return Some(true);
+        }
+        let reachable = self.search_back(fact, budget);
+        // Facts seen on a search that found `fact` reachable, or ran out, are still unknown.
+        let mark = if reachable == Some(false) {
+            self.proven + 2
+        } else {
+            0
+        };
+        for &seen in &self.chain {
+            self.proof[seen as usize] = mark;
+        }
+        if reachable == Some(true) {
+            self.proof[fact as usize] = self.proven;
+        }
+        reachable
+    }
+
+    /// Follows `fact`'s h_max back to a fact known reachable, through operators outside the
+    /// cut and supporters outside the zone; marks the facts on the way reachable if it gets
+    /// there.
+    fn follow_reached_by(&mut self, fact: u32) -> bool {
+        let given_up = self.proven + 1;
+        self.chain.clear();
+        let mut at = fact;
+        let reachable = loop {
+            match self.zone[at as usize] {
+                Zone::BeforeGoal => break true,
+                Zone::Goal => break false,
+                Zone::Unmarked => {}
+            }
+            let proof = self.proof[at as usize];
+            if proof == self.proven {
+                break true;
+            }
+            if proof == given_up || proof == self.proven + 2 {
+                break false;
+            }
+            self.proof[at as usize] = given_up;
+            self.chain.push(at);
+            let op = self.reached_by[at as usize];
+            if op == NONE || self.into_zone[op as usize] == self.round {
+                break false;
+            }
+            at = self.supporter[op as usize];
+            if at == NONE {
+                break false;
+            }
+        };
+        if reachable {
+            for &on_chain in &self.chain {
+                self.proof[on_chain as usize] = self.proven;
+            }
+        }
+        reachable
+    }
+
+    /// Searches back from `fact` over the supporters of its achievers outside the cut: true
+    /// at a fact known reachable, false once none is left (then every fact seen, left in
+    /// `self.chain`, is unreachable too: a reachable one would reach `fact`).
+    fn search_back(&mut self, fact: u32, budget: &mut usize) -> Option<bool> {
+        let (unreachable, seen) = (self.proven + 2, self.proven + 3);
+        self.chain.clear();
+        self.chain.push(fact);
+        self.proof[fact as usize] = seen;
+        let mut index = 0;
+        while index < self.chain.len() {
+            let at = self.chain[index] as usize;
+            index += 1;
+            for slot in 0..self.relaxed.achievers.get(at).len() {
+                if *budget == 0 {
+                    return None;
+                }
+                *budget -= 1;
+                let op = self.relaxed.achievers.get(at)[slot] as usize;
+                let supporter = self.supporter[op];
+                if supporter == NONE || self.into_zone[op] == self.round {
+                    continue;
+                }
+                let proof = self.proof[supporter as usize];
+                match self.zone[supporter as usize] {
+                    Zone::BeforeGoal => return Some(true),
+                    Zone::Goal => continue,
+                    Zone::Unmarked if proof == self.proven => return Some(true),
+                    Zone::Unmarked if proof == seen || proof == unreachable => continue,
+                    Zone::Unmarked => {
+                        self.proof[supporter as usize] = seen;
+                        self.chain.push(supporter);
+                    }
+                }
+            }
+        }
+        Some(false)
+    }
+
     /// The operators whose supporter the state reaches outside the goal zone and that have an
     /// effect inside it, into `self.cut`.
-    fn find_cut(&mut self, state: &[u64]) {
+    ///
+    /// Only operators entering the zone from a supporter outside it can be in the cut, so
+    /// [`Self::reachable`] decides for each of those whether its supporter is reached, without
+    /// a search from the state. Only where it runs out of budget does a search from the state
+    /// find the cut, and that stops once it has found every such operator. On logistics and
+    /// gripper the search from the state was most of LM-cut's time.
+    ///
+    /// With `shortcut` false (the recomputing oracle) it always searches from the state, so the
+    /// tests hold the shortcut to that search too.
+    fn find_cut(&mut self, state: &[u64], shortcut: bool) {
         self.cut.clear();
         self.stack.clear();
         let (zone, stack) = (&mut self.zone, &mut self.stack);
@@ -373,20 +545,41 @@ impl LmCut {
         };
         for_each_true(state, self.relaxed.task_facts, &mut start);
         start(self.relaxed.init_fact);
+        let mut budget = self.cost.len();
+        let mut candidates = 0;
+        let mut decided = shortcut;
+        for index in 0..self.entering.len() {
+            let op = self.entering[index];
+            let supporter = self.supporter[op as usize];
+            if supporter == NONE || self.zone[supporter as usize] == Zone::Goal {
+                continue;
+            }
+            candidates += 1;
+            if decided {
+                match self.reachable(supporter, &mut budget) {
+                    Some(true) => self.cut.push(op),
+                    Some(false) => {}
+                    None => decided = false,
+                }
+            }
+        }
+        if decided {
+            return;
+        }
+        self.cut.clear();
         while let Some(fact) = self.stack.pop() {
             let mut next = self.supported.first(fact);
             while next != NONE {
                 let op = next;
                 next = self.supported.next(op);
-                let effects = self.relaxed.effect.get(op as usize);
-                if effects
-                    .iter()
-                    .any(|&effect| self.zone[effect as usize] == Zone::Goal)
-                {
+                if self.into_zone[op as usize] == self.round {
                     self.cut.push(op);
+                    if self.cut.len() == candidates {
+                        return;
+                    }
                     continue;
                 }
-                for &effect in effects {
+                for &effect in self.relaxed.effect.get(op as usize) {
                     if self.zone[effect as usize] != Zone::BeforeGoal {
                         self.zone[effect as usize] = Zone::BeforeGoal;
                         self.stack.push(effect);
