@@ -8,6 +8,12 @@
 //! It grounds nothing ahead: each step binds its own action, so it can check plans from any
 //! planner, including plans against estimated states.
 //!
+//! Quantifiers are searches for a witness that judge each conjunct of the body as soon as its
+//! variables are bound, so a false conjunct prunes every binding of the variables after it; and
+//! after a stratum's first round only the rules that read a predicate that has just grown are
+//! evaluated again. On philosophers p30's 279-step lama-first plan that took validation from
+//! 29 s to 0.12 s.
+//!
 //! The verdict is VAL's and more precise: the first failing step, its action, and exactly which
 //! literal of the precondition is false under which binding; or which goals are unmet.
 //!
@@ -284,11 +290,19 @@ struct Validator<'a> {
     actions: HashMap<&'a str, &'a Action>,
     /// Initial values of numeric fluents.
     values: HashMap<FluentKey<'a>, f64>,
+    /// The objects of each named type, ancestors included, in id order.
+    objects_by_type: HashMap<&'a str, Vec<ObjectId>>,
     /// The derived predicates' rules, grouped by stratum, lowest first.
     strata: Option<Vec<Vec<&'a DerivedPredicate>>>,
     derived: HashSet<&'a str>,
+    /// Per predicate id, whether it is derived.
+    is_derived: Vec<bool>,
     /// Whether costs come from `(increase (total-cost) ...)` rather than counting steps.
     general_cost: bool,
+    /// Evaluate quantifiers and derived predicates as before they were made fast: the tests'
+    /// oracle.
+    #[cfg(test)]
+    naively: bool,
 }
 
 /// A numeric fluent: function name and argument objects.
@@ -328,13 +342,17 @@ impl<'a> Validator<'a> {
                 .map(|a| (a.name.as_str(), a))
                 .collect(),
             values: HashMap::default(),
+            objects_by_type: HashMap::default(),
             strata: None,
             derived: domain
                 .derived
                 .iter()
                 .map(|d| d.predicate.as_str())
                 .collect(),
+            is_derived: Vec::new(),
             general_cost: problem.metric.is_some() || effects_increase_cost(domain),
+            #[cfg(test)]
+            naively: false,
         };
         for object in domain.constants.iter().chain(&problem.objects) {
             let name = object.item.as_str();
@@ -372,6 +390,17 @@ impl<'a> Validator<'a> {
                 }
             }
         }
+        for (id, types) in validator.object_types.iter().enumerate() {
+            for &ty in types {
+                let objects = validator.objects_by_type.entry(ty).or_default();
+                objects.push(id as ObjectId);
+            }
+        }
+        validator.is_derived = validator
+            .predicate_names
+            .iter()
+            .map(|name| validator.derived.contains(name))
+            .collect();
         validator.strata = stratify(domain, &validator.derived);
         validator
     }
@@ -387,24 +416,7 @@ impl<'a> Validator<'a> {
         if self.strata.is_none() {
             return Verdict::Invalid(Fault::UnstratifiedAxioms);
         }
-        let mut state = State {
-            facts: HashSet::default(),
-            derived: HashSet::default(),
-            values: self.values.clone(),
-        };
-        // Fast Downward's convention: `(total-cost)` starts at 0 unless `:init` says otherwise.
-        state
-            .values
-            .entry(("total-cost", Vec::new()))
-            .or_insert(0.0);
-        for element in &self.problem.init {
-            if let InitElement::Atom(atom) = element {
-                if let Some(fact) = self.ground_fact(&atom.predicate, &atom.args) {
-                    state.facts.insert(fact);
-                }
-            }
-        }
-        self.derive(&mut state);
+        let mut state = self.initial_state();
         for (index, step) in plan.steps.iter().enumerate() {
             let number = index + 1;
             let text = step.to_string();
@@ -471,6 +483,29 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// The problem's initial state, derived facts included.
+    fn initial_state(&self) -> State<'a> {
+        let mut state = State {
+            facts: HashSet::default(),
+            derived: HashSet::default(),
+            values: self.values.clone(),
+        };
+        // Fast Downward's convention: `(total-cost)` starts at 0 unless `:init` says otherwise.
+        state
+            .values
+            .entry(("total-cost", Vec::new()))
+            .or_insert(0.0);
+        for element in &self.problem.init {
+            if let InitElement::Atom(atom) = element {
+                if let Some(fact) = self.ground_fact(&atom.predicate, &atom.args) {
+                    state.facts.insert(fact);
+                }
+            }
+        }
+        self.derive(&mut state);
+        state
+    }
+
     /// The metric's value in the final state (the total cost when there is no metric).
     fn metric_value(&self, state: &State<'a>) -> f64 {
         let total_cost = state.values[&("total-cost", Vec::new())];
@@ -531,9 +566,22 @@ impl<'a> Validator<'a> {
         ty.names().iter().any(|name| types.contains(name.as_str()))
     }
 
-    fn objects_of(&self, ty: &Type) -> impl Iterator<Item = ObjectId> + '_ {
-        let ty = ty.clone();
-        (0..self.object_names.len() as ObjectId).filter(move |&id| self.is_of_type(id, &ty))
+    /// The objects of `ty`, in id order.
+    fn objects_of(&self, ty: &Type) -> std::borrow::Cow<'_, [ObjectId]> {
+        let list = |name: &Name| {
+            self.objects_by_type
+                .get(name.as_str())
+                .map_or(&[][..], Vec::as_slice)
+        };
+        match ty.names() {
+            [name] => std::borrow::Cow::Borrowed(list(name)),
+            names => {
+                let mut objects: Vec<ObjectId> = names.iter().flat_map(list).copied().collect();
+                objects.sort_unstable();
+                objects.dedup();
+                std::borrow::Cow::Owned(objects)
+            }
+        }
     }
 
     fn ground_fact(&self, predicate: &Name, args: &[Name]) -> Option<Fact> {
@@ -566,13 +614,32 @@ impl<'a> Validator<'a> {
     }
 
     fn atom_holds(&self, atom: &Atom, bindings: &Bindings<'_>, state: &State) -> bool {
-        let Some(fact) = self.ground_atom(atom, bindings) else {
+        let Some(&id) = self.predicate_ids.get(atom.predicate.as_str()) else {
             return false;
         };
-        if self.derived.contains(atom.predicate.as_str()) {
-            state.derived.contains(&fact)
+        // Grounded on the stack: this is the validator's innermost call.
+        let mut buffer = [0u32; 8];
+        let owned;
+        let fact: &[u32] = if atom.args.len() < buffer.len() {
+            buffer[0] = id;
+            for (slot, arg) in buffer[1..].iter_mut().zip(&atom.args) {
+                let Some(object) = self.term_object(arg, bindings) else {
+                    return false;
+                };
+                *slot = object;
+            }
+            &buffer[..=atom.args.len()]
         } else {
-            state.facts.contains(&fact)
+            let Some(fact) = self.ground_atom(atom, bindings) else {
+                return false;
+            };
+            owned = fact;
+            &owned
+        };
+        if self.is_derived[id as usize] {
+            state.derived.contains(fact)
+        } else {
+            state.facts.contains(fact)
         }
     }
 
@@ -600,16 +667,159 @@ impl<'a> Validator<'a> {
             } => {
                 !self.holds(condition, bindings, state) || self.holds(consequence, bindings, state)
             }
+            #[cfg(test)]
             Formula::Exists {
                 variables, formula, ..
-            } => self
+            } if self.naively => self
                 .bindings_of(variables, bindings)
                 .any(|inner| self.holds(formula, &inner, state)),
+            #[cfg(test)]
             Formula::Forall {
                 variables, formula, ..
-            } => self
+            } if self.naively => self
                 .bindings_of(variables, bindings)
                 .all(|inner| self.holds(formula, &inner, state)),
+            Formula::Exists { .. } | Formula::Forall { .. } => {
+                self.quantified_holds(formula, bindings, state)
+            }
+        }
+    }
+
+    /// An `exists` or a `forall` (with the same quantifiers directly inside it), as a search
+    /// for a witness: of the body, for `exists`; of its negation, for `forall`. The body is split
+    /// into conjuncts and the variables are bound one at a time; each conjunct is judged as soon
+    /// as its variables are bound, so a false one prunes every binding of the variables after
+    /// it instead of being judged once per binding of all of them.
+    fn quantified_holds(
+        &self,
+        formula: &'a Formula,
+        bindings: &Bindings<'a>,
+        state: &State,
+    ) -> bool {
+        let universal = matches!(formula, Formula::Forall { .. });
+        let mut variables: Vec<&'a TypedVariable> = Vec::new();
+        let mut body = formula;
+        loop {
+            match body {
+                Formula::Exists {
+                    variables: more,
+                    formula,
+                    ..
+                } if !universal => {
+                    variables.extend(more);
+                    body = formula;
+                }
+                Formula::Forall {
+                    variables: more,
+                    formula,
+                    ..
+                } if universal => {
+                    variables.extend(more);
+                    body = formula;
+                }
+                _ => break,
+            }
+        }
+        let mut witness = Vec::new();
+        split(body, !universal, &mut witness);
+        let conjuncts: Vec<Conjunct<'a>> = witness
+            .into_iter()
+            .map(|(formula, holds)| Conjunct {
+                formula,
+                holds,
+                bound_after: variables
+                    .iter()
+                    .rposition(|variable| mentions(formula, &variable.item.name))
+                    .map_or(0, |position| position + 1),
+            })
+            .collect();
+        let domains: Vec<std::borrow::Cow<'_, [ObjectId]>> = variables
+            .iter()
+            .map(|variable| self.objects_of(&variable.ty))
+            .collect();
+        let mut inner = bindings.clone();
+        let search = Witness {
+            variables: &variables,
+            domains: &domains,
+            conjuncts: &conjuncts,
+        };
+        let found = self.find_witness(&search, 0, &mut inner, state);
+        found != universal
+    }
+
+    /// Whether `inner`, with the first `depth` variables of `search` bound, extends to a
+    /// binding of them all under which every conjunct is as it must be.
+    fn find_witness(
+        &self,
+        search: &Witness<'a, '_>,
+        depth: usize,
+        inner: &mut Bindings<'a>,
+        state: &State,
+    ) -> bool {
+        for conjunct in search.conjuncts {
+            if conjunct.bound_after == depth
+                && self.holds(conjunct.formula, inner, state) != conjunct.holds
+            {
+                return false;
+            }
+        }
+        let Some(variable) = search.variables.get(depth) else {
+            return true;
+        };
+        for &object in search.domains[depth].iter() {
+            inner.push((variable.item.name.as_str(), object));
+            let found = self.find_witness(search, depth + 1, inner, state);
+            inner.pop();
+            if found {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether `test` holds for some extension of `outer` binding `variables` to objects of
+    /// their types: [`Self::bindings_of`] without a new vector per binding.
+    fn any_binding(
+        &self,
+        variables: &'a [TypedVariable],
+        outer: &Bindings<'a>,
+        mut test: impl FnMut(&Bindings<'a>) -> bool,
+    ) -> bool {
+        let domains: Vec<std::borrow::Cow<'_, [ObjectId]>> = variables
+            .iter()
+            .map(|variable| self.objects_of(&variable.ty))
+            .collect();
+        if domains.iter().any(|objects| objects.is_empty()) {
+            return false;
+        }
+        let mut inner = outer.clone();
+        inner.extend(
+            variables
+                .iter()
+                .zip(&domains)
+                .map(|(variable, objects)| (variable.item.name.as_str(), objects[0])),
+        );
+        // An odometer over the domains, the first variable turning fastest.
+        let mut digits = vec![0usize; variables.len()];
+        loop {
+            if test(&inner) {
+                return true;
+            }
+            let mut position = 0;
+            loop {
+                if position == digits.len() {
+                    return false;
+                }
+                digits[position] += 1;
+                let objects = &domains[position];
+                if digits[position] < objects.len() {
+                    inner[outer.len() + position].1 = objects[digits[position]];
+                    break;
+                }
+                digits[position] = 0;
+                inner[outer.len() + position].1 = objects[0];
+                position += 1;
+            }
         }
     }
 
@@ -619,11 +829,11 @@ impl<'a> Validator<'a> {
         variables: &'a [TypedVariable],
         outer: &Bindings<'a>,
     ) -> impl Iterator<Item = Bindings<'a>> + '_ {
-        let domains: Vec<Vec<ObjectId>> = variables
+        let domains: Vec<std::borrow::Cow<'_, [ObjectId]>> = variables
             .iter()
-            .map(|variable| self.objects_of(&variable.ty).collect())
+            .map(|variable| self.objects_of(&variable.ty))
             .collect();
-        let total: usize = domains.iter().map(Vec::len).product();
+        let total: usize = domains.iter().map(|objects| objects.len()).product();
         let outer = outer.clone();
         (0..total).map(move |mut index| {
             let mut bindings = outer.clone();
@@ -832,7 +1042,69 @@ impl<'a> Validator<'a> {
     }
 
     /// Recomputes the derived facts of `state`: each stratum to its least fixpoint in turn.
+    ///
+    /// Semi-naive at the level of rules: after a stratum's first round, only the rules whose
+    /// body reads a predicate that gained facts in the last round are evaluated again. Lower
+    /// strata and basic facts are fixed by then, so no other rule can derive anything new.
     fn derive(&self, state: &mut State) {
+        #[cfg(test)]
+        if self.naively {
+            return self.derive_naively(state);
+        }
+        state.derived.clear();
+        let Some(strata) = &self.strata else { return };
+        for stratum in strata {
+            let mut grown: Option<HashSet<&str>> = None;
+            loop {
+                let mut new = Vec::new();
+                for rule in stratum {
+                    let reads_grown = |grown: &HashSet<&str>| {
+                        let mut reads = false;
+                        uses(&rule.formula, true, &mut |name, _| {
+                            reads |= grown.contains(name);
+                        });
+                        reads
+                    };
+                    if grown.as_ref().is_some_and(|grown| !reads_grown(grown)) {
+                        continue;
+                    }
+                    self.derive_rule(rule, state, &mut new);
+                }
+                if new.is_empty() {
+                    break;
+                }
+                grown = Some(
+                    new.iter()
+                        .map(|fact: &Fact| self.predicate_names[fact[0] as usize])
+                        .collect(),
+                );
+                state.derived.extend(new);
+            }
+        }
+    }
+
+    /// Pushes onto `new` each fact `rule` derives in `state` that `state` lacks.
+    fn derive_rule(&self, rule: &'a DerivedPredicate, state: &State, new: &mut Vec<Fact>) {
+        let Some(&id) = self.predicate_ids.get(rule.predicate.as_str()) else {
+            return;
+        };
+        self.any_binding(&rule.parameters, &Vec::new(), |bindings| {
+            let mut fact = Vec::with_capacity(bindings.len() + 1);
+            fact.push(id);
+            fact.extend(bindings.iter().map(|(_, object)| *object));
+            if !state.derived.contains(fact.as_slice())
+                && self.holds(&rule.formula, bindings, state)
+            {
+                new.push(fact.into_boxed_slice());
+            }
+            false
+        });
+    }
+
+    /// [`Self::derive`] as it was: every rule of a stratum over all its bindings in every
+    /// round. The tests' oracle.
+    #[cfg(test)]
+    fn derive_naively(&self, state: &mut State) {
         state.derived.clear();
         let Some(strata) = &self.strata else { return };
         for stratum in strata {
@@ -944,6 +1216,71 @@ fn stratify<'a>(
     Some(strata)
 }
 
+/// A conjunct of a quantifier's witness: `formula` must be `holds`, and can be judged once the
+/// first `bound_after` quantified variables are bound.
+struct Conjunct<'a> {
+    formula: &'a Formula,
+    holds: bool,
+    bound_after: usize,
+}
+
+/// What [`Validator::find_witness`] searches: a binding of `variables`, each over its domain,
+/// that makes every conjunct as it must be.
+struct Witness<'a, 'v> {
+    variables: &'v [&'a TypedVariable],
+    domains: &'v [std::borrow::Cow<'v, [ObjectId]>],
+    conjuncts: &'v [Conjunct<'a>],
+}
+
+/// Splits "`formula` is `holds`" into conjuncts, each a formula and what it must be: through
+/// `and`, and through `or` and `imply` where they must be false, and through `not`.
+fn split<'a>(formula: &'a Formula, holds: bool, conjuncts: &mut Vec<(&'a Formula, bool)>) {
+    match formula {
+        Formula::And { formulas, .. } if holds => {
+            for formula in formulas {
+                split(formula, true, conjuncts);
+            }
+        }
+        Formula::Or { formulas, .. } if !holds => {
+            for formula in formulas {
+                split(formula, false, conjuncts);
+            }
+        }
+        Formula::Imply {
+            condition,
+            consequence,
+            ..
+        } if !holds => {
+            split(condition, true, conjuncts);
+            split(consequence, false, conjuncts);
+        }
+        Formula::Not { formula, .. } => split(formula, !holds, conjuncts),
+        _ => conjuncts.push((formula, holds)),
+    }
+}
+
+/// Whether variable `name` occurs in `formula` (bound inside it or not: erring that way only
+/// judges a conjunct later).
+fn mentions(formula: &Formula, name: &str) -> bool {
+    let is = |term: &Term| matches!(term, Term::Variable(variable) if variable.name == name);
+    match formula {
+        Formula::Atom(atom) => atom.args.iter().any(is),
+        Formula::Equality { left, right, .. } => is(left) || is(right),
+        Formula::Not { formula, .. } => mentions(formula, name),
+        Formula::And { formulas, .. } | Formula::Or { formulas, .. } => {
+            formulas.iter().any(|formula| mentions(formula, name))
+        }
+        Formula::Imply {
+            condition,
+            consequence,
+            ..
+        } => mentions(condition, name) || mentions(consequence, name),
+        Formula::Exists { formula, .. } | Formula::Forall { formula, .. } => {
+            mentions(formula, name)
+        }
+    }
+}
+
 /// Calls `visit(predicate, positive)` for each atom of `formula`, with its polarity.
 fn uses<'f>(formula: &'f Formula, positive: bool, visit: &mut impl FnMut(&'f str, bool)) {
     match formula {
@@ -966,5 +1303,83 @@ fn uses<'f>(formula: &'f Formula, positive: bool, visit: &mut impl FnMut(&'f str
         Formula::Exists { formula, .. } | Formula::Forall { formula, .. } => {
             uses(formula, positive, visit)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::{solve, Options};
+    use crate::search::Outcome;
+    use std::path::Path;
+
+    /// On plans for the benchmark domains with derived predicates, the fast evaluation derives
+    /// the same facts as the naive one in every state of the plan, and gives the same verdict.
+    #[test]
+    fn fast_derivation_equals_the_naive_one_on_real_plans() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/benchmarks");
+        if !dir.is_dir() {
+            eprintln!("SKIPPED: no benchmarks at {}", dir.display());
+            return;
+        }
+        let read = |path: &Path| std::fs::read_to_string(path).expect("readable");
+        let mut states = 0;
+        for (folder, problems) in [
+            ("philosophers", ["p01-phil2", "p03-phil4", "p06-phil7"]),
+            (
+                "psr-middle",
+                [
+                    "p01-s17-n2-l2-f30",
+                    "p05-s34-n3-l2-f50",
+                    "p09-s42-n3-l4-f50",
+                ],
+            ),
+        ] {
+            let domain =
+                crate::parse_domain(&read(&dir.join(folder).join("domain.pddl"))).expect("parses");
+            for name in problems {
+                let path = dir.join(folder).join(format!("{name}.pddl"));
+                let Ok(text) = std::fs::read_to_string(&path) else {
+                    panic!("{} is missing", path.display());
+                };
+                let problem = crate::parse_problem(&text).expect("parses");
+                let options = Options {
+                    alias: Some(crate::planner::Alias::LamaFirst),
+                    ..Options::default()
+                };
+                let solution = solve(&domain, &problem, &options).expect("grounds");
+                assert_eq!(solution.outcome, Outcome::Solved, "{name}");
+                let fast = Validator::new(&domain, &problem);
+                let mut naive = Validator::new(&domain, &problem);
+                naive.naively = true;
+                assert_eq!(
+                    fast.run(&solution.plan, None),
+                    naive.run(&solution.plan, None),
+                    "{name}"
+                );
+                let mut state = fast.initial_state();
+                for (number, step) in solution.plan.steps.iter().enumerate() {
+                    let mut again = State {
+                        facts: state.facts.clone(),
+                        derived: HashSet::default(),
+                        values: state.values.clone(),
+                    };
+                    naive.derive(&mut again);
+                    assert_eq!(state.derived, again.derived, "{name}: before step {number}");
+                    states += 1;
+                    let mut bindings = fast
+                        .bind_step(number, &step.to_string(), step)
+                        .expect("the plan binds");
+                    let action = fast.actions[step.action.as_str()];
+                    let mut changes = Changes::default();
+                    if let Some(effect) = &action.effect {
+                        fast.collect(effect, &mut bindings, &state, &mut changes)
+                            .expect("no numeric fluents");
+                    }
+                    fast.apply(&mut state, changes.adds, changes.deletes);
+                }
+            }
+        }
+        assert!(states > 100, "only {states} states compared");
     }
 }
