@@ -144,7 +144,7 @@ impl Mend<'_> {
             .map(|s| (s.iter().map(|i| near[*i]).sum(), s))
             .filter(|(n, _)| *n > 0)
             .collect();
-        scored.sort_by(|a, b| b.0.cmp(&a.0));
+        scored.sort_by_key(|s| std::cmp::Reverse(s.0));
         let mut moving: Vec<usize> = Vec::new();
         // What the estimate shows least of may be what belongs where its residual is: an
         // object parked out of sight while its real pixels go unexplained.
