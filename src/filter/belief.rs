@@ -241,12 +241,14 @@ impl Belief {
         self.pending = 0;
         self.settle(least, &mut progress);
         self.take_moves(&mut progress);
-        for _ in 0..MENDS {
-            if self.model.objects.len() < LOCAL_MIN
-                || self.deadline.passed()
-                || self.estimate().fit.good
-                || !self.mend()
-            {
+        for round in 0..MENDS {
+            if self.model.objects.len() < LOCAL_MIN || self.deadline.passed() {
+                break;
+            }
+            // An estimate that explains the image gets one second look, at what its
+            // containers hold; one that does not, up to MENDS looks where it fails.
+            let good = self.estimate().fit.good;
+            if (good && round > 0) || !self.mend(good) {
                 break;
             }
             self.settle(AFTER_MOVE, &mut progress);
@@ -271,9 +273,11 @@ impl Belief {
         }
     }
 
-    /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]); the
-    /// mended sample, when better, enters the belief as its graph's cloud. Whether it did.
-    fn mend(&mut self) -> bool {
+    /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]) — or,
+    /// when its estimate explains the image (`good`), the stacks of its containers that hold
+    /// something; the mended sample, when better, enters the belief as its graph's cloud.
+    /// Whether it did.
+    fn mend(&mut self, good: bool) -> bool {
         let Some((from, best)) = self.best_particle() else {
             return false;
         };
@@ -282,9 +286,13 @@ impl Belief {
             likelihood: &self.likelihood,
             config: &self.config,
         };
-        let Some((structure, particle)) =
-            mend.mend(&from, &best, self.deadline.left(), self.rng.random())
-        else {
+        let (left, seed) = (self.deadline.left(), self.rng.random());
+        let mended = if good {
+            mend.recheck_containers(&from, &best, left, seed)
+        } else {
+            mend.mend(&from, &best, left, seed)
+        };
+        let Some((structure, particle)) = mended else {
             return false;
         };
         let class = structure.class_key(&self.model.objects);

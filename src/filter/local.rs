@@ -60,7 +60,54 @@ impl Mend<'_> {
         let mut world = Vec::new();
         self.model.world_poses(structure, &best.poses, &mut world);
         let moving = self.moving(structure, &world)?;
-        let around = self.model.around(&moving, &world);
+        self.reestimate(structure, best, &world, &moving, left, seed)
+    }
+
+    /// `best` with the stacks of every container that holds something re-estimated around
+    /// the rest, when that explains the image better: an estimate that explains the image may
+    /// still have read a box standing beside a tray as standing in it (the tray moved to hold
+    /// it, its floor a few millimetres up), which no residual shows. `None` when nothing is
+    /// held, every object would move, or no better reading was found.
+    pub fn recheck_containers(
+        &self,
+        structure: &Structure,
+        best: &Particle,
+        left: Option<f64>,
+        seed: u64,
+    ) -> Option<(Structure, Particle)> {
+        let mut world = Vec::new();
+        self.model.world_poses(structure, &best.poses, &mut world);
+        let placed = self.model.placed(structure);
+        let holding = |stack: &Vec<usize>| {
+            stack
+                .iter()
+                .any(|i| matches!(structure.parents[*i], Parent::In(_)))
+        };
+        let mut moving: Vec<usize> = Vec::new();
+        for stack in stacks(structure, &placed).iter().filter(|s| holding(s)) {
+            if moving.is_empty() || moving.len() + stack.len() <= MOVING {
+                moving.extend(stack);
+            }
+        }
+        moving.sort_unstable();
+        if moving.is_empty() || moving.len() >= placed.len() {
+            return None;
+        }
+        self.reestimate(structure, best, &world, &moving, left, seed)
+    }
+
+    /// `best` with the `moving` objects re-estimated by a belief of their own around the rest
+    /// of `world`, polished in the whole scene; `None` unless that is better.
+    fn reestimate(
+        &self,
+        structure: &Structure,
+        best: &Particle,
+        world: &[Option<nalgebra::Isometry3<f64>>],
+        moving: &[usize],
+        left: Option<f64>,
+        seed: u64,
+    ) -> Option<(Structure, Particle)> {
+        let around = self.model.around(moving, world);
         let config = FilterConfig {
             seed,
             time_limit: left,
