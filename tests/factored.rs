@@ -515,35 +515,47 @@ fn objects_held_fixed_render_as_the_whole_scene_and_bar_the_moving_ones() {
     }
 }
 
+/// The generator scene of `seed`, estimated by the factored belief: (true class, MAP class).
+fn estimate_generated(seed: u64) -> (String, String) {
+    use apf::eval::clutter::ClutterScene;
+    use rand::SeedableRng;
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let generator = ClutterScene {
+        objects: (seed / 1000) as usize,
+        ..ClutterScene::default()
+    };
+    let truth = generator.draw(
+        &database,
+        &camera,
+        &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
+    );
+    let (model, config, observation) = setup(&truth, seed);
+    let true_class =
+        apf::filter::structure_of(&truth, &model.objects, &model.robots).class_key(&model.objects);
+    let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
+    let estimate = belief.run(|_| {});
+    (true_class.to_string(), estimate.map_class().to_string())
+}
+
+/// A box standing beside a tray, once read as standing in it with the tray moved to hold it
+/// (a good fit: the tray's floor lifts the box by 5 mm) — the second look at what containers
+/// hold sets it on the table (generator scenes 4006, 4017).
+#[test]
+fn a_box_beside_a_tray_is_not_read_inside_it() {
+    for seed in [4006u64, 4017] {
+        let (truth, map) = estimate_generated(seed);
+        assert_eq!(truth, map, "scene {seed}");
+    }
+}
+
 /// Generated scenes the assignment search once got wrong: a block left out of the group that
 /// shows it (its cloud's evidence had missed the polished MAP particle; 3008), and a group
 /// seen two blocks high that no single move could fill (4001, 6000).
 #[test]
 fn generated_scenes_the_assignment_search_once_missed_are_right() {
-    use apf::eval::clutter::ClutterScene;
-    use rand::SeedableRng;
-    let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     for seed in [3008u64, 4001, 6000] {
-        let generator = ClutterScene {
-            objects: (seed / 1000) as usize,
-            ..ClutterScene::default()
-        };
-        let truth = generator.draw(
-            &database,
-            &camera,
-            &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
-        );
-        let (model, config, observation) = setup(&truth, seed);
-        let true_class = apf::filter::structure_of(&truth, &model.objects, &model.robots)
-            .class_key(&model.objects);
-        let mut belief = FactoredBelief::new(model, config, observation).expect("belief");
-        let estimate = belief.run(|_| {});
-        assert_eq!(
-            true_class.as_str(),
-            estimate.map_class(),
-            "scene {seed}: assignment {:?}",
-            belief.assignment()
-        );
+        let (truth, map) = estimate_generated(seed);
+        assert_eq!(truth, map, "scene {seed}");
     }
 }
