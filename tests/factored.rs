@@ -47,6 +47,21 @@ fn stack_beside_a_box() -> SceneGraph {
     ])
 }
 
+/// Scene `seed` of the evaluation's generator, with `objects` objects.
+fn generated(seed: u64, objects: usize) -> SceneGraph {
+    use apf::eval::clutter::ClutterScene;
+    use rand::SeedableRng;
+    let generator = ClutterScene {
+        objects,
+        ..ClutterScene::default()
+    };
+    generator.draw(
+        &GeometryDb::bundled(),
+        &Camera::kinect_pr2(),
+        &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
+    )
+}
+
 fn setup(truth: &SceneGraph, seed: u64) -> (Model, FilterConfig, apf::sensor::DepthImage) {
     let config = FilterConfig {
         seed,
@@ -392,22 +407,10 @@ fn a_stack_read_upside_down_is_turned_over_by_a_graph_move() {
 
 #[test]
 fn the_observed_heights_never_refuse_the_true_graph_of_a_generated_scene() {
-    use apf::eval::clutter::ClutterScene;
     use apf::filter::initialize::ObservedPoints;
     use apf::filter::plausible::{tallest_top, HeightBounds};
-    use rand::SeedableRng;
-    let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     for seed in 0..40u64 {
-        let generator = ClutterScene {
-            objects: 3 + (seed % 5) as usize,
-            ..ClutterScene::default()
-        };
-        let truth = generator.draw(
-            &database,
-            &camera,
-            &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
-        );
+        let truth = generated(seed, 3 + (seed % 5) as usize);
         let (model, _, observation) = setup(&truth, seed);
         let points = ObservedPoints::new(&observation, &model);
         let bounds = HeightBounds::of(&model, &points).expect("objects above the table");
@@ -463,20 +466,9 @@ fn a_run_past_its_time_limit_stops_and_says_so() {
 
 #[test]
 fn objects_held_fixed_render_as_the_whole_scene_and_bar_the_moving_ones() {
-    use apf::eval::clutter::ClutterScene;
-    use rand::SeedableRng;
     let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     for seed in 0..12u64 {
-        let generator = ClutterScene {
-            objects: 4 + (seed % 5) as usize,
-            ..ClutterScene::default()
-        };
-        let truth = generator.draw(
-            &database,
-            &camera,
-            &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
-        );
+        let truth = generated(seed, 4 + (seed % 5) as usize);
         let (model, _, _) = setup(&truth, seed);
         let world: Vec<_> = model
             .objects
@@ -517,19 +509,7 @@ fn objects_held_fixed_render_as_the_whole_scene_and_bar_the_moving_ones() {
 
 /// The generator scene of `seed`, estimated by the factored belief: (true class, MAP class).
 fn estimate_generated(seed: u64) -> (String, String) {
-    use apf::eval::clutter::ClutterScene;
-    use rand::SeedableRng;
-    let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
-    let generator = ClutterScene {
-        objects: (seed / 1000) as usize,
-        ..ClutterScene::default()
-    };
-    let truth = generator.draw(
-        &database,
-        &camera,
-        &mut rand::rngs::ChaCha8Rng::seed_from_u64(seed),
-    );
+    let truth = generated(seed, (seed / 1000) as usize);
     let (model, config, observation) = setup(&truth, seed);
     let true_class =
         apf::filter::structure_of(&truth, &model.objects, &model.robots).class_key(&model.objects);

@@ -7,7 +7,7 @@ use super::fit::Fit;
 use super::hypotheses::{enumerate, flat, neighbours, propose, ClassKey, Parent, Structure};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
-use super::local::{Mend, LOCAL_MIN};
+use super::local::LOCAL_MIN;
 use super::model::{FilterConfig, Model};
 use super::plausible::admitted;
 use super::polish::polish;
@@ -273,34 +273,25 @@ impl Belief {
         }
     }
 
-    /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]) — or,
-    /// when its estimate explains the image (`good`), the stacks of its containers that hold
-    /// something; the mended sample, when better, enters the belief as its graph's cloud.
-    /// Whether it did.
-    fn mend(&mut self, good: bool) -> bool {
-        let Some((from, best)) = self.best_particle() else {
-            return false;
-        };
-        let mend = Mend {
-            model: &self.model,
-            likelihood: &self.likelihood,
-            config: &self.config,
-        };
-        let (left, seed) = (self.deadline.left(), self.rng.random());
-        let mended = if good {
-            mend.recheck_containers(&from, &best, left, seed)
-        } else {
-            mend.mend(&from, &best, left, seed)
-        };
-        let Some((structure, particle)) = mended else {
-            return false;
-        };
+    /// A graph's new particles (from a move or a mend) enter the belief: a graph of that
+    /// class under another labelling of identical objects is replaced (the particles' poses
+    /// are for their own labelling), the same graph keeps its likelier rest, a new one joins.
+    fn enter(&mut self, structure: Structure, particles: Vec<Particle>) {
         let class = structure.class_key(&self.model.objects);
-        let particles = vec![particle; self.config.particles_per_graph.max(1)];
         match self.graphs.iter_mut().find(|g| g.class == class) {
-            Some(graph) => {
+            // The same class under another labelling of identical objects: the search's
+            // poses are for its labelling, so its structure takes the graph's place.
+            Some(graph) if graph.structure != structure => {
                 graph.structure = structure;
                 graph.particles = particles;
+            }
+            Some(graph) => {
+                let keep = graph.particles.len().saturating_sub(particles.len());
+                graph
+                    .particles
+                    .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+                graph.particles.truncate(keep);
+                graph.particles.extend(particles);
             }
             None => self.graphs.push(GraphBelief {
                 structure,
@@ -309,6 +300,31 @@ impl Belief {
                 log_evidence: f64::NEG_INFINITY,
             }),
         }
+    }
+
+    /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]) — or,
+    /// when its estimate explains the image (`good`), the stacks of its containers that hold
+    /// something; the mended sample, when better, enters the belief as its graph's cloud.
+    /// Whether it did.
+    fn mend(&mut self, good: bool) -> bool {
+        let Some((from, best)) = self.best_particle() else {
+            return false;
+        };
+        let search = Search {
+            model: &self.model,
+            likelihood: &self.likelihood,
+            points: &self.points,
+            config: &self.config,
+        };
+        let (left, seed) = (self.deadline.left(), self.rng.random());
+        let mended = search.mend(&from, &best, good, left, seed);
+        let Some((structure, particle)) = mended else {
+            return false;
+        };
+        self.enter(
+            structure,
+            vec![particle; self.config.particles_per_graph.max(1)],
+        );
         self.measure();
         self.converged = None;
         true
@@ -390,29 +406,7 @@ impl Belief {
             .first()
             .is_some_and(|(_, particles)| particles[0].log_likelihood > best.log_likelihood);
         for (structure, particles) in found {
-            let class = structure.class_key(&self.model.objects);
-            match self.graphs.iter_mut().find(|g| g.class == class) {
-                // The same class under another labelling of identical objects: the search's
-                // poses are for its labelling, so its structure takes the graph's place.
-                Some(graph) if graph.structure != structure => {
-                    graph.structure = structure;
-                    graph.particles = particles;
-                }
-                Some(graph) => {
-                    let keep = graph.particles.len().saturating_sub(particles.len());
-                    graph
-                        .particles
-                        .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
-                    graph.particles.truncate(keep);
-                    graph.particles.extend(particles);
-                }
-                None => self.graphs.push(GraphBelief {
-                    structure,
-                    class,
-                    particles,
-                    log_evidence: f64::NEG_INFINITY,
-                }),
-            }
+            self.enter(structure, particles);
         }
         self.measure();
         self.converged = None;
@@ -729,19 +723,11 @@ impl Belief {
         structures
             .into_iter()
             .map(|structure| {
-                let mut particles = initial_particles(
-                    &structure,
-                    &self.model,
-                    count,
-                    self.config.initialization,
-                    self.config.estimate_yaw,
-                    &self.points,
-                    &mut self.rng,
-                );
+                let mut graph = self.fresh_graph(structure, count);
                 if let Some((from, best)) = &template {
-                    for fresh in &mut particles {
-                        for i in 0..structure.parents.len() {
-                            if structure.parents[i] == from.parents[i]
+                    for fresh in &mut graph.particles {
+                        for i in 0..graph.structure.parents.len() {
+                            if graph.structure.parents[i] == from.parents[i]
                                 && matches!(
                                     from.parents[i],
                                     Parent::Table | Parent::On(_) | Parent::In(_)
@@ -752,13 +738,7 @@ impl Belief {
                         }
                     }
                 }
-                let class = structure.class_key(&self.model.objects);
-                GraphBelief {
-                    structure,
-                    class,
-                    particles,
-                    log_evidence: f64::NEG_INFINITY,
-                }
+                graph
             })
             .collect()
     }
@@ -779,6 +759,12 @@ impl Belief {
     }
 
     fn add_graph(&mut self, structure: Structure, count: usize) {
+        let graph = self.fresh_graph(structure, count);
+        self.graphs.push(graph);
+    }
+
+    /// A graph of `structure` with `count` particles drawn from the observation (unmeasured).
+    fn fresh_graph(&mut self, structure: Structure, count: usize) -> GraphBelief {
         let particles = initial_particles(
             &structure,
             &self.model,
@@ -789,12 +775,12 @@ impl Belief {
             &mut self.rng,
         );
         let class = structure.class_key(&self.model.objects);
-        self.graphs.push(GraphBelief {
+        GraphBelief {
             structure,
             class,
             particles,
             log_evidence: f64::NEG_INFINITY,
-        });
+        }
     }
 
     /// Renders and scores every particle (in parallel), then each graph's evidence.

@@ -18,10 +18,9 @@ use super::belief::Belief;
 use super::factored::IDLE_PIXELS;
 use super::fit::residual_pixels;
 use super::hypotheses::{Parent, Structure};
-use super::likelihood::Likelihood;
 use super::model::{FilterConfig, Model};
 use super::polish::polish;
-use super::refine::score_particles;
+use super::refine::{score_particles, Search};
 use super::Particle;
 use nalgebra::Point2;
 
@@ -38,45 +37,35 @@ const MIN_PIXELS: usize = 8;
 /// diagonal.
 const NEAR: f64 = 0.02;
 
-/// What a local re-estimate needs of the belief it mends.
-pub(super) struct Mend<'a> {
-    pub model: &'a Model,
-    pub likelihood: &'a Likelihood,
-    pub config: &'a FilterConfig,
-}
-
-impl Mend<'_> {
-    /// `best` (a particle of `structure`) with the stacks nearest its residual re-estimated
-    /// around the rest, when that explains the image better; `None` when the residual is
-    /// small, touches every object, or no better reading of it was found. `left`: seconds the
-    /// caller may still spend.
+impl Search<'_> {
+    /// `best` (a particle of `structure`) with part of its scene re-estimated around the rest,
+    /// when that explains the image better. Where the estimate leaves part of the image
+    /// unexplained, the part is the stacks nearest its residual and the object it shows least
+    /// of; where it explains the image (`good`), the stacks of every container that holds
+    /// something — a box beside a tray read as in it, the tray moved to hold it (its floor lifts
+    /// the box by 5 mm), shows no residual. `None` when there is nothing to move, every object
+    /// would move, or no better reading was found. `left`: seconds the caller may still spend.
     pub fn mend(
         &self,
         structure: &Structure,
         best: &Particle,
+        good: bool,
         left: Option<f64>,
         seed: u64,
     ) -> Option<(Structure, Particle)> {
         let mut world = Vec::new();
         self.model.world_poses(structure, &best.poses, &mut world);
-        let moving = self.moving(structure, &world)?;
+        let moving = if good {
+            self.held_stacks(structure)?
+        } else {
+            self.moving(structure, &world)?
+        };
         self.reestimate(structure, best, &world, &moving, left, seed)
     }
 
-    /// `best` with the stacks of every container that holds something re-estimated around
-    /// the rest, when that explains the image better: an estimate that explains the image may
-    /// still have read a box standing beside a tray as standing in it (the tray moved to hold
-    /// it, its floor a few millimetres up), which no residual shows. `None` when nothing is
-    /// held, every object would move, or no better reading was found.
-    pub fn recheck_containers(
-        &self,
-        structure: &Structure,
-        best: &Particle,
-        left: Option<f64>,
-        seed: u64,
-    ) -> Option<(Structure, Particle)> {
-        let mut world = Vec::new();
-        self.model.world_poses(structure, &best.poses, &mut world);
+    /// The stacks of the containers that hold something, while they number at most
+    /// [`MOVING`] objects; `None` when there are none or they are every object.
+    fn held_stacks(&self, structure: &Structure) -> Option<Vec<usize>> {
         let placed = self.model.placed(structure);
         let holding = |stack: &Vec<usize>| {
             stack
@@ -90,10 +79,7 @@ impl Mend<'_> {
             }
         }
         moving.sort_unstable();
-        if moving.is_empty() || moving.len() >= placed.len() {
-            return None;
-        }
-        self.reestimate(structure, best, &world, &moving, left, seed)
+        (!moving.is_empty() && moving.len() < placed.len()).then_some(moving)
     }
 
     /// `best` with the `moving` objects re-estimated by a belief of their own around the rest
