@@ -578,10 +578,7 @@ impl FactoredBelief {
         let height = |i: usize| self.model.geometries[i].size.z;
         loop {
             let members = members(&candidate, self.groups.len(), &self.model);
-            let total: f64 = members[to].iter().map(|i| height(*i)).sum();
-            if bounds.admits_objects(&members[to].iter().map(|i| height(*i)).collect::<Vec<_>>())
-                || total >= bounds.highest
-            {
+            if bounds.reaches(members[to].iter().map(|i| height(*i)).sum()) {
                 return candidate;
             }
             let Some(next) = members[from]

@@ -422,33 +422,25 @@ impl Model {
         })
     }
 
-    /// Whether two placed objects interpenetrate beyond the tolerance.
+    /// Whether two placed objects interpenetrate beyond the tolerance, or one enters an object
+    /// held fixed ([`Model::fixed`]).
     pub fn collides(&self, world: &[Option<Isometry3<f64>>]) -> bool {
-        for (a, pose_a) in world.iter().enumerate() {
-            let Some(pose_a) = pose_a else { continue };
-            for (b, pose_b) in world.iter().enumerate().skip(a + 1) {
-                let Some(pose_b) = pose_b else { continue };
-                let reach = (self.geometries[a].size.norm() + self.geometries[b].size.norm()) / 2.0;
-                if (pose_a.translation.vector - pose_b.translation.vector).norm() > reach {
-                    continue;
-                }
-                if collision::penetration(pose_a, &self.geometries[a], pose_b, &self.geometries[b])
-                    > self.validity.penetration_tolerance
-                {
-                    return true;
-                }
-            }
-            for (geometry, pose_b) in &self.fixed {
-                let reach = (self.geometries[a].size.norm() + geometry.size.norm()) / 2.0;
-                if (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
-                    && collision::penetration(pose_a, &self.geometries[a], pose_b, geometry)
+        let interpenetrate =
+            |pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &Geometry| {
+                let reach = (a.size.norm() + b.size.norm()) / 2.0;
+                (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
+                    && collision::penetration(pose_a, a, pose_b, b)
                         > self.validity.penetration_tolerance
-                {
-                    return true;
-                }
-            }
-        }
-        false
+            };
+        world.iter().enumerate().any(|(a, pose_a)| {
+            let Some(pose_a) = pose_a else { return false };
+            let geometry = &self.geometries[a];
+            let placed = world.iter().enumerate().skip(a + 1);
+            placed
+                .filter_map(|(b, pose_b)| pose_b.as_ref().map(|p| (p, &self.geometries[b])))
+                .chain(self.fixed.iter().map(|(g, p)| (p, g)))
+                .any(|(pose_b, other)| interpenetrate(pose_a, geometry, pose_b, other))
+        })
     }
 
     /// Keeps a pose on its support: the centre over the parent's surface (objects on the

@@ -54,9 +54,14 @@ impl HeightBounds {
         tallest <= self.highest + ABOVE
     }
 
+    /// Whether a graph whose tallest top is `tallest` reaches what is seen.
+    pub fn reaches(&self, tallest: f64) -> bool {
+        tallest >= self.highest - BELOW
+    }
+
     /// Whether a graph whose tallest top is `tallest` meets both bounds.
     pub fn admits(&self, tallest: f64) -> bool {
-        self.below(tallest) && tallest >= self.highest - BELOW
+        self.below(tallest) && self.reaches(tallest)
     }
 
     /// Whether objects of these heights can be what is seen: none taller than the highest
@@ -65,8 +70,7 @@ impl HeightBounds {
     /// assignments: a 27 cm box cannot be in a group seen 8 cm high, nor two blocks in a group
     /// seen 20 cm high.
     pub fn admits_objects(&self, heights: &[f64]) -> bool {
-        heights.iter().all(|h| self.below(*h))
-            && heights.iter().sum::<f64>() >= self.highest - BELOW
+        heights.iter().all(|h| self.below(*h)) && self.reaches(heights.iter().sum())
     }
 }
 
