@@ -403,3 +403,31 @@ fn a_can_is_round_in_a_bowl_and_under_a_block() {
         "{found:?}"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// The bounding-box shortcut of `penetrates` never changes a verdict: it says "penetrates"
+    /// exactly when the contact queries over every pair of parts read deeper than the
+    /// tolerance, for every pair of geometries of the database, upright and turned, near,
+    /// touching, stacked and apart.
+    #[test]
+    fn the_penetration_shortcut_equals_the_contact_queries(
+        first in 0usize..64, second in 0usize..64,
+        x in -0.15f64..0.15, y in -0.15f64..0.15, z in -0.12f64..0.12,
+        yaw_a in -3.2f64..3.2, yaw_b in -3.2f64..3.2, tolerance in 0.0f64..0.004,
+    ) {
+        use apf::geometry::collision::{penetrates, penetration};
+        use nalgebra::{Isometry3, Vector3};
+        let database = database();
+        let geometries: Vec<_> = database.iter().collect();
+        let (a, b) = (geometries[first % geometries.len()], geometries[second % geometries.len()]);
+        let pose_a = Isometry3::new(Vector3::zeros(), Vector3::z() * yaw_a);
+        let pose_b = Isometry3::new(Vector3::new(x, y, z), Vector3::z() * yaw_b);
+        prop_assert_eq!(
+            penetrates(&pose_a, a, &pose_b, b, tolerance),
+            penetration(&pose_a, a, &pose_b, b) > tolerance,
+            "{} and {} at ({}, {}, {})", a.name, b.name, x, y, z
+        );
+    }
+}

@@ -125,8 +125,12 @@ pub enum LikelihoodError {
 pub struct Likelihood {
     model: LikelihoodModel,
     observation: DepthImage,
+    background: Vec<f32>,
     background_terms: Vec<f32>,
     background_total: f64,
+    far: f32,
+    log_missing: f32,
+    log_outlier: f32,
     kinect: KinectNoise,
 }
 
@@ -152,14 +156,27 @@ impl Likelihood {
         let mut likelihood = Likelihood {
             model,
             observation,
+            background: renderer.background().data().to_vec(),
             background_terms: Vec::new(),
             background_total: 0.0,
+            far: far_exponent(model),
+            log_missing: 0.0,
+            log_outlier: 0.0,
             kinect: KinectNoise::default(),
         };
-        let background = renderer.background();
-        let width = background.width() as usize;
-        likelihood.background_terms = background
-            .data()
+        if let LikelihoodModel::Robust {
+            missing,
+            outlier,
+            range,
+            ..
+        } = model
+        {
+            likelihood.log_missing = (missing as f32).ln();
+            likelihood.log_outlier = ((outlier / range) as f32).ln();
+        }
+        let width = likelihood.observation.width() as usize;
+        likelihood.background_terms = likelihood
+            .background
             .iter()
             .enumerate()
             .map(|(index, rendered)| likelihood.term(index % width, index / width, *rendered))
@@ -184,7 +201,8 @@ impl Likelihood {
     }
 
     /// log p(z | x) of the hypothesis last rendered into `workspace`: the background's total
-    /// plus, inside the region of interest, how each pixel's term departs from the background's.
+    /// plus, inside the region of interest, how each pixel's term departs from the background's
+    /// (nothing where the rendering is the background's).
     pub fn score(&self, workspace: &Workspace) -> f64 {
         let roi = workspace.roi();
         let depth = workspace.depth().data();
@@ -194,7 +212,9 @@ impl Likelihood {
             let mut row = 0.0f32;
             for u in roi.u0 as usize..roi.u1 as usize {
                 let index = v * width + u;
-                row += self.term(u, v, depth[index]) - self.background_terms[index];
+                if depth[index] != self.background[index] {
+                    row += self.term(u, v, depth[index]) - self.background_terms[index];
+                }
             }
             change += row as f64;
         }
@@ -309,20 +329,23 @@ impl Likelihood {
                 if z <= 0.0 {
                     // `missing` 0 ignores pixels without a reading (the model before it).
                     return if rendered > 0.0 && missing > 0.0 {
-                        (missing as f32).ln()
+                        self.log_missing
                     } else {
                         0.0
                     };
                 }
                 let uniform = (outlier / range) as f32;
                 if rendered <= 0.0 {
-                    return uniform.ln();
+                    return self.log_outlier;
                 }
                 let sigma_sensor = self.kinect.sigma(rendered as f64);
                 let variance = (sigma_sensor * sigma_sensor + model_sigma * model_sigma) as f32;
                 let d = z - rendered;
-                let gaussian = (-(d * d) / (2.0 * variance)).exp()
-                    / (2.0 * std::f32::consts::PI * variance).sqrt();
+                let exponent = (d * d) / (2.0 * variance);
+                if exponent > self.far {
+                    return self.log_outlier;
+                }
+                let gaussian = (-exponent).exp() / (2.0 * std::f32::consts::PI * variance).sqrt();
                 ((1.0 - missing as f32) * (1.0 - outlier as f32) * gaussian + uniform).ln()
             }
             LikelihoodModel::SlidingWindowSsd { radius, sigma, cap } => {
@@ -350,5 +373,25 @@ impl Likelihood {
                 -best.min(cap) / (2.0 * (sigma * sigma) as f32)
             }
         }
+    }
+}
+
+/// The exponent d² / 2σ² past which the robust model's Gaussian adds under 1e−7 of the outlier
+/// term (whatever the sensor's σ, the model's own σ bounds the Gaussian's peak), so the pixel's
+/// term is the outlier term's alone to within an f32's resolution: no exp or ln is needed there.
+/// Infinite (never) without outliers or model error, and for the SSD model.
+fn far_exponent(model: LikelihoodModel) -> f32 {
+    match model {
+        LikelihoodModel::Robust {
+            missing,
+            outlier,
+            range,
+            model_sigma,
+        } if outlier > 0.0 && model_sigma > 0.0 => {
+            let peak = (1.0 - missing) * (1.0 - outlier)
+                / (2.0 * std::f64::consts::PI * model_sigma * model_sigma).sqrt();
+            (peak / (outlier / range) / 1e-7).ln().max(0.0) as f32
+        }
+        _ => f32::INFINITY,
     }
 }

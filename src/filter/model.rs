@@ -425,13 +425,14 @@ impl Model {
     /// Whether two placed objects interpenetrate beyond the tolerance, or one enters an object
     /// held fixed ([`Model::fixed`]).
     pub fn collides(&self, world: &[Option<Isometry3<f64>>]) -> bool {
-        let interpenetrate =
-            |pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &Geometry| {
-                let reach = (a.size.norm() + b.size.norm()) / 2.0;
-                (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
-                    && collision::penetration(pose_a, a, pose_b, b)
-                        > self.validity.penetration_tolerance
-            };
+        let interpenetrate = |pose_a: &Isometry3<f64>,
+                              a: &Geometry,
+                              pose_b: &Isometry3<f64>,
+                              b: &Geometry| {
+            let reach = (a.size.norm() + b.size.norm()) / 2.0;
+            (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
+                && collision::penetrates(pose_a, a, pose_b, b, self.validity.penetration_tolerance)
+        };
         world.iter().enumerate().any(|(a, pose_a)| {
             let Some(pose_a) = pose_a else { return false };
             let geometry = &self.geometries[a];

@@ -175,7 +175,7 @@ fn collides(scene: &SceneGraph, database: &GeometryDb, id: NodeId) -> bool {
             let other_pose = scene.world_pose(other, database);
             match (other_geometry, other_pose) {
                 // Half the validity tolerance, so drawn scenes are valid with room to spare.
-                (Some(g), Some(p)) => collision::penetration(&pose, geometry, &p, g) > 0.0005,
+                (Some(g), Some(p)) => collision::penetrates(&pose, geometry, &p, g, 0.0005),
                 _ => true,
             }
         })

@@ -335,12 +335,12 @@ fn interpenetrations(
             if (centre_a - centre_b).norm() > reach_a + reach_b {
                 continue;
             }
-            let depth = collision::penetration(pose_a, geometry_a, pose_b, geometry_b);
-            if depth > options.penetration_tolerance {
+            let tolerance = options.penetration_tolerance;
+            if collision::penetrates(pose_a, geometry_a, pose_b, geometry_b, tolerance) {
                 found.push(Violation::Interpenetration {
                     first: scene.name(*a).to_string(),
                     second: scene.name(*b).to_string(),
-                    depth,
+                    depth: collision::penetration(pose_a, geometry_a, pose_b, geometry_b),
                 });
             }
         }

@@ -174,7 +174,7 @@ impl SimWorld {
                         .and_then(|g| self.database.get(g)),
                     self.truth.world_pose(other, &self.database),
                 ) {
-                    (Some(g), Some(p)) => collision::penetration(&pose, geometry, &p, g) > 0.001,
+                    (Some(g), Some(p)) => collision::penetrates(&pose, geometry, &p, g, 0.001),
                     _ => false,
                 }
             })
