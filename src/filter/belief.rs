@@ -156,11 +156,8 @@ impl Belief {
                 belief.sample_structures()
             }
         };
-        let structures_len = structures.len();
-        for structure in structures {
-            let count = belief.per_graph_for(structures_len);
-            belief.add_graph(structure, count);
-        }
+        let count = belief.per_graph_for(structures.len());
+        belief.add_graphs(structures, count);
         belief.measure();
         belief.record(start, 0.0);
         Ok(belief)
@@ -669,9 +666,7 @@ impl Belief {
         if self.sampled {
             if self.graphs.is_empty() {
                 let structures = self.sample_structures();
-                for structure in structures {
-                    self.add_graph(structure, self.config.particles_per_graph);
-                }
+                self.add_graphs(structures, self.config.particles_per_graph);
             }
             return;
         }
@@ -720,10 +715,9 @@ impl Belief {
     /// it stands in the most likely graph at that graph's most likely pose (unmeasured).
     fn newcomers(&mut self, structures: Vec<Structure>, count: usize) -> Vec<GraphBelief> {
         let template = self.best_particle();
-        structures
+        self.fresh_graphs(structures, count)
             .into_iter()
-            .map(|structure| {
-                let mut graph = self.fresh_graph(structure, count);
+            .map(|mut graph| {
                 if let Some((from, best)) = &template {
                     for fresh in &mut graph.particles {
                         for i in 0..graph.structure.parents.len() {
@@ -758,29 +752,41 @@ impl Belief {
         Some((graph.structure.clone(), particle.clone()))
     }
 
-    fn add_graph(&mut self, structure: Structure, count: usize) {
-        let graph = self.fresh_graph(structure, count);
-        self.graphs.push(graph);
+    fn add_graphs(&mut self, structures: Vec<Structure>, count: usize) {
+        let graphs = self.fresh_graphs(structures, count);
+        self.graphs.extend(graphs);
     }
 
-    /// A graph of `structure` with `count` particles drawn from the observation (unmeasured).
-    fn fresh_graph(&mut self, structure: Structure, count: usize) -> GraphBelief {
-        let particles = initial_particles(
-            &structure,
-            &self.model,
-            count,
-            self.config.initialization,
-            self.config.estimate_yaw,
-            &self.points,
-            &mut self.rng,
-        );
-        let class = structure.class_key(&self.model.objects);
-        GraphBelief {
-            structure,
-            class,
-            particles,
-            log_evidence: f64::NEG_INFINITY,
-        }
+    /// A graph for each structure with `count` particles drawn from the observation
+    /// (unmeasured). The graphs are drawn in parallel, each from a seed of the belief's stream,
+    /// so the draw does not depend on the number of threads.
+    fn fresh_graphs(&mut self, structures: Vec<Structure>, count: usize) -> Vec<GraphBelief> {
+        let seeded: Vec<(Structure, u64)> = structures
+            .into_iter()
+            .map(|structure| (structure, self.rng.random()))
+            .collect();
+        let belief = &*self;
+        seeded
+            .into_par_iter()
+            .map(|(structure, seed)| {
+                let particles = initial_particles(
+                    &structure,
+                    &belief.model,
+                    count,
+                    belief.config.initialization,
+                    belief.config.estimate_yaw,
+                    &belief.points,
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                );
+                let class = structure.class_key(&belief.model.objects);
+                GraphBelief {
+                    structure,
+                    class,
+                    particles,
+                    log_evidence: f64::NEG_INFINITY,
+                }
+            })
+            .collect()
     }
 
     /// Renders and scores every particle (in parallel), then each graph's evidence.
@@ -962,9 +968,7 @@ impl Belief {
         for index in retire {
             self.graphs.swap_remove(index);
         }
-        for structure in proposals {
-            self.add_graph(structure, self.config.particles_per_graph);
-        }
+        self.add_graphs(proposals, self.config.particles_per_graph);
         // Proposals enter unmeasured; measure them now so resampling can weigh them.
         self.measure();
     }

@@ -161,14 +161,20 @@ impl HeightMap {
 /// three points.
 pub fn smallest_rectangle(points: &[Point2<f64>]) -> Option<(Rect2, f64)> {
     const TURNS: usize = 18;
+    // Drawn once: the data-driven start asks for rectangles by the ten thousand.
+    static TURNED: std::sync::LazyLock<[(f64, f64, f64); TURNS]> = std::sync::LazyLock::new(|| {
+        std::array::from_fn(|k| {
+            let angle = k as f64 * std::f64::consts::FRAC_PI_2 / TURNS as f64;
+            let (s, c) = angle.sin_cos();
+            (angle, s, c)
+        })
+    });
     if points.len() < 3 {
         return None;
     }
-    let quarter = std::f64::consts::FRAC_PI_2;
-    (0..TURNS)
-        .map(|k| {
-            let angle = k as f64 * quarter / TURNS as f64;
-            let (s, c) = angle.sin_cos();
+    TURNED
+        .iter()
+        .map(|&(angle, s, c)| {
             let (mut low, mut high) = (
                 Vector2::repeat(f64::INFINITY),
                 Vector2::repeat(f64::NEG_INFINITY),

@@ -16,6 +16,7 @@ const SHALLOW: f64 = 0.04;
 /// Readings above the table plane, in the world frame: what the data-driven start samples.
 #[derive(Clone, Debug)]
 pub struct ObservedPoints {
+    /// By height, lowest first: the readings at a height are one slice.
     points: Vec<Point3<f64>>,
     image: DepthImage,
     /// Low flat regions: where a tray's or a bowl's floor is seen.
@@ -28,15 +29,15 @@ impl ObservedPoints {
     /// explain: what the modelled objects must.
     pub fn new(observation: &DepthImage, model: &Model) -> ObservedPoints {
         let camera = model.renderer.camera();
-        let all = ObservedPoints {
-            points: observation
+        let all = ObservedPoints::by_height(
+            observation
                 .back_project(camera)
                 .into_iter()
                 .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
                 .collect(),
-            image: observation.clone(),
-            plateaus: HeightMap::new(observation, camera, &model.table).plateaus(),
-        };
+            observation.clone(),
+            HeightMap::new(observation, camera, &model.table).plateaus(),
+        );
         if model.fixed.is_empty() {
             return all;
         }
@@ -49,6 +50,26 @@ impl ObservedPoints {
             });
         rest.plateaus = all.plateaus;
         rest
+    }
+
+    fn by_height(
+        mut points: Vec<Point3<f64>>,
+        image: DepthImage,
+        plateaus: Vec<Plateau>,
+    ) -> ObservedPoints {
+        points.sort_by(|a, b| a.z.total_cmp(&b.z));
+        ObservedPoints {
+            points,
+            image,
+            plateaus,
+        }
+    }
+
+    /// The readings less than `tolerance` from height `z`.
+    fn at_height(&self, z: f64, tolerance: f64) -> &[Point3<f64>] {
+        let low = self.points.partition_point(|p| p.z <= z - tolerance);
+        let high = self.points.partition_point(|p| p.z < z + tolerance);
+        &self.points[low..high.max(low)]
     }
 
     /// Whether an object whose top centre is at `top` agrees with the observation: the reading
@@ -80,9 +101,9 @@ impl ObservedPoints {
         period: f64,
     ) -> Option<f64> {
         let near: Vec<nalgebra::Point2<f64>> = self
-            .points
+            .at_height(point.z, 0.008)
             .iter()
-            .filter(|p| (p.z - point.z).abs() < 0.008 && (p.xy() - point.xy()).norm() < reach)
+            .filter(|p| (p.xy() - point.xy()).norm() < reach)
             .map(|p| p.xy())
             .collect();
         if near.len() < 6 {
@@ -119,14 +140,8 @@ impl ObservedPoints {
     /// The height above the table of the third-highest reading (two outliers aside); `None`
     /// when fewer than three readings are above the table.
     pub fn highest(&self) -> Option<f64> {
-        let mut top = [f64::NEG_INFINITY; 3];
-        for p in &self.points {
-            if p.z > top[2] {
-                top[2] = p.z;
-                top.sort_by(|a, b| b.total_cmp(a));
-            }
-        }
-        top[2].is_finite().then_some(top[2])
+        let third = self.points.len().checked_sub(3)?;
+        Some(self.points[third].z)
     }
 
     /// The points `rendered` (a hypothesis's depth image) does not explain: readings nearer
@@ -151,11 +166,8 @@ impl ObservedPoints {
             })
             .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
             .collect();
-        (points.len() >= 6).then(|| ObservedPoints {
-            points,
-            image: self.image.clone(),
-            plateaus: self.plateaus.clone(),
-        })
+        (points.len() >= 6)
+            .then(|| ObservedPoints::by_height(points, self.image.clone(), self.plateaus.clone()))
     }
 
     /// How many there are.
@@ -170,22 +182,8 @@ impl ObservedPoints {
 
     /// A random point within `tolerance` of height `z`.
     fn near_height(&self, z: f64, tolerance: f64, rng: &mut impl Rng) -> Option<Point3<f64>> {
-        // Rejection first (cheap when many points match), then a scan.
-        if self.points.is_empty() {
-            return None;
-        }
-        for _ in 0..32 {
-            let p = self.points[rng.random_range(0..self.points.len())];
-            if (p.z - z).abs() < tolerance {
-                return Some(p);
-            }
-        }
-        let matching: Vec<&Point3<f64>> = self
-            .points
-            .iter()
-            .filter(|p| (p.z - z).abs() < tolerance)
-            .collect();
-        (!matching.is_empty()).then(|| *matching[rng.random_range(0..matching.len())])
+        let matching = self.at_height(z, tolerance);
+        (!matching.is_empty()).then(|| matching[rng.random_range(0..matching.len())])
     }
 }
 

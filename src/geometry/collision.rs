@@ -135,13 +135,20 @@ fn one_way(pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &G
 
 /// How deep two placed convex parts overlap, as parry's contact reads it in this order (0
 /// when apart). Every pair is convex–convex, which parry always supports; an unsupported pair
-/// would mean a new shape kind, and then "no contact" is the safe reading.
+/// would mean a new shape kind, and then "no contact" is the safe reading. Two upright boxes
+/// — most pairs of a tabletop scene — are separated along an axis by the separating-axis
+/// test, exactly and without the contact query's iterations.
 fn pair_depth(
     placed_a: &Isometry3<f32>,
     part_a: &ConvexPart,
     placed_b: &Isometry3<f32>,
     part_b: &ConvexPart,
 ) -> f32 {
+    if let (Some(a), Some(b)) = (part_a.shape.as_cuboid(), part_b.shape.as_cuboid()) {
+        if upright(placed_a) && upright(placed_b) {
+            return upright_boxes_depth(placed_a, a, placed_b, b);
+        }
+    }
     match query::contact(
         placed_a,
         part_a.shape.as_ref(),
@@ -151,5 +158,80 @@ fn pair_depth(
     ) {
         Ok(Some(contact)) => (-contact.dist).max(0.0),
         _ => 0.0,
+    }
+}
+
+/// Whether a placement turns only about the vertical.
+fn upright(placed: &Isometry3<f32>) -> bool {
+    let q = placed.rotation.quaternion();
+    q.i.abs() < 1e-6 && q.j.abs() < 1e-6
+}
+
+/// The penetration depth of two boxes turned only about the vertical: the least overlap of
+/// their projections on the separating-axis candidates, which for two such prisms are the
+/// vertical and the four side normals (every edge–edge cross product is one of them); 0 when
+/// an axis separates them.
+fn upright_boxes_depth(
+    placed_a: &Isometry3<f32>,
+    a: &parry3d::shape::Cuboid,
+    placed_b: &Isometry3<f32>,
+    b: &parry3d::shape::Cuboid,
+) -> f32 {
+    let between = placed_b.translation.vector - placed_a.translation.vector;
+    let vertical = a.half_extents.z + b.half_extents.z - between.z.abs();
+    let sides = |placed: &Isometry3<f32>| {
+        let x = placed.rotation * Vector3::x();
+        [
+            x.xy().normalize(),
+            nalgebra::Vector2::new(-x.y, x.x).normalize(),
+        ]
+    };
+    let (sides_a, sides_b) = (sides(placed_a), sides(placed_b));
+    let reach = |sides: &[nalgebra::Vector2<f32>; 2], half: &Vector3<f32>, axis| {
+        half.x * sides[0].dot(axis).abs() + half.y * sides[1].dot(axis).abs()
+    };
+    let across = between.xy();
+    sides_a
+        .iter()
+        .chain(&sides_b)
+        .map(|axis| {
+            reach(&sides_a, &a.half_extents, axis) + reach(&sides_b, &b.half_extents, axis)
+                - across.dot(axis).abs()
+        })
+        .fold(vertical, f32::min)
+        .max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The separating-axis depth of two upright boxes is what parry's contact query
+        /// (GJK and EPA, the deeper of both orders) reads, near, touching, deep and apart.
+        #[test]
+        fn upright_boxes_separate_as_the_contact_query_says(
+            size_a in (0.01f32..0.3, 0.01f32..0.3, 0.005f32..0.3),
+            size_b in (0.01f32..0.3, 0.01f32..0.3, 0.005f32..0.3),
+            at in (-0.25f32..0.25, -0.25f32..0.25, -0.25f32..0.25),
+            yaw_a in -3.2f32..3.2, yaw_b in -3.2f32..3.2,
+        ) {
+            let a = parry3d::shape::Cuboid::new(Vector3::new(size_a.0, size_a.1, size_a.2) / 2.0);
+            let b = parry3d::shape::Cuboid::new(Vector3::new(size_b.0, size_b.1, size_b.2) / 2.0);
+            let placed_a = Isometry3::new(Vector3::new(0.01, -0.02, 0.1), Vector3::z() * yaw_a);
+            let placed_b = Isometry3::new(Vector3::new(at.0, at.1, 0.1 + at.2), Vector3::z() * yaw_b);
+            let contact = |p: &Isometry3<f32>, s: &parry3d::shape::Cuboid, q: &Isometry3<f32>, t: &parry3d::shape::Cuboid| {
+                match query::contact(p, s, q, t, 0.0) {
+                    Ok(Some(c)) => (-c.dist).max(0.0),
+                    _ => 0.0,
+                }
+            };
+            let queried = contact(&placed_a, &a, &placed_b, &b).max(contact(&placed_b, &b, &placed_a, &a));
+            let separated = upright_boxes_depth(&placed_a, &a, &placed_b, &b);
+            prop_assert!((queried - separated).abs() < 2e-4, "query {queried}, axes {separated}");
+        }
     }
 }
