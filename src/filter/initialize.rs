@@ -7,7 +7,7 @@ use super::model::{Initialization, Model};
 use super::Particle;
 use crate::scene::Pose2;
 use crate::sensor::DepthImage;
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use rand::{Rng, RngExt};
 
 /// Containers at most this tall (metres) are placed from the floor plateaus they show.
@@ -187,8 +187,9 @@ impl ObservedPoints {
     }
 }
 
-/// `count` particles for `structure`. Each object is placed in parent-first order; samples that
-/// interpenetrate are drawn again (up to 20 times, then kept: measurement will judge them).
+/// `count` particles for `structure`. Each object is placed in parent-first order and drawn
+/// again while it interpenetrates one placed before it or its top is out of view (up to 20
+/// times, then kept: measurement will judge it).
 pub fn initial_particles(
     structure: &Structure,
     model: &Model,
@@ -200,26 +201,26 @@ pub fn initial_particles(
 ) -> Vec<Particle> {
     let n = model.objects.len();
     let order = structure.order();
-    let mut world = Vec::with_capacity(n);
     (0..count)
         .map(|_| {
             let mut poses = vec![Pose2::default(); n];
-            for _attempt in 0..20 {
-                for &i in &order {
+            let mut world = vec![None; n];
+            for &i in &order {
+                for _attempt in 0..20 {
                     poses[i] = sample_pose(
                         structure,
                         model,
                         i,
-                        &poses,
+                        &world,
                         initialization,
                         estimate_yaw,
                         points,
                         rng,
                     );
-                }
-                model.world_poses(structure, &poses, &mut world);
-                if model.admissible(&world) {
-                    break;
+                    world[i] = model.rest(structure.parents[i], &poses[i], &world);
+                    if model.may_stand(i, &world) {
+                        break;
+                    }
                 }
             }
             Particle {
@@ -263,12 +264,14 @@ pub fn redraw_object(
 ) {
     let before = particle.poses[i];
     let mut world = Vec::with_capacity(particle.poses.len());
+    model.world_poses(structure, &particle.poses, &mut world);
+    let below = world.clone();
     for _ in 0..10 {
         particle.poses[i] = sample_pose(
             structure,
             model,
             i,
-            &particle.poses,
+            &below,
             initialization,
             estimate_yaw,
             points,
@@ -287,7 +290,7 @@ fn sample_pose<R: Rng>(
     structure: &Structure,
     model: &Model,
     i: usize,
-    poses: &[Pose2],
+    world: &[Option<Isometry3<f64>>],
     initialization: Initialization,
     estimate_yaw: bool,
     points: &ObservedPoints,
@@ -301,9 +304,7 @@ fn sample_pose<R: Rng>(
     let yaw = period.map_or(0.0, |period| rng.random_range(-period / 2.0..period / 2.0));
     let mut pose = Pose2::new(0.0, 0.0, yaw);
     // The parent's support frame, for the data-driven start's conversion into it.
-    let mut world = Vec::new();
-    model.world_poses(structure, poses, &mut world);
-    let frame = model.support_frame(parent, &world);
+    let frame = model.support_frame(parent, world);
     let half = match parent {
         Parent::Table | Parent::In(_) => {
             (surface.area.half - model.geometries[i].outline.rotated_half(yaw)).map(|h| h.max(0.0))

@@ -323,11 +323,23 @@ impl Model {
         out.clear();
         out.resize(self.objects.len(), None);
         for i in structure.order() {
-            let parent = structure.parents[i];
-            if let (Some(base), Some(surface)) = (parent_world(parent, out), self.support(parent)) {
-                out[i] = Some(rest_on(&base, &surface, &poses[i]));
-            }
+            out[i] = self.rest(structure.parents[i], &poses[i], out);
         }
+    }
+
+    /// The world pose of an object at `pose` on `parent`, whose world pose is among those
+    /// placed so far (`None` when it is not, or the parent gives no support).
+    pub fn rest(
+        &self,
+        parent: Parent,
+        pose: &Pose2,
+        world: &[Option<Isometry3<f64>>],
+    ) -> Option<Isometry3<f64>> {
+        Some(rest_on(
+            &parent_world(parent, world)?,
+            &self.support(parent)?,
+            pose,
+        ))
     }
 
     /// The support frame a parent link gives, from the world poses placed so far.
@@ -401,38 +413,52 @@ impl Model {
     /// Whether the centre of every placed object's top projects into the image (and into
     /// the model's region, if it has one).
     pub fn in_view(&self, world: &[Option<Isometry3<f64>>]) -> bool {
+        world
+            .iter()
+            .enumerate()
+            .all(|(i, pose)| pose.is_none_or(|pose| self.top_in_view(i, &pose)))
+    }
+
+    /// Whether object `i`, placed in `world`, may stand there as far as the others placed so
+    /// far and the fixed ones go: its top in view and none of them in its way. Placing objects
+    /// one at a time and asking this of each asks [`Model::admissible`] of the whole.
+    pub fn may_stand(&self, i: usize, world: &[Option<Isometry3<f64>>]) -> bool {
+        let Some(pose) = &world[i] else { return true };
+        let geometry = &self.geometries[i];
+        let others = world
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .filter_map(|(j, other)| other.as_ref().map(|p| (p, &self.geometries[j])));
+        self.top_in_view(i, pose)
+            && !others
+                .chain(self.fixed.iter().map(|(g, p)| (p, g)))
+                .any(|(other, shape)| self.interpenetrate(pose, geometry, other, shape))
+    }
+
+    /// Whether the centre of object `i`'s top at world pose `pose` projects into the image
+    /// (and into the model's region, if it has one).
+    fn top_in_view(&self, i: usize, pose: &Isometry3<f64>) -> bool {
         let camera = self.renderer.camera();
         let (width, height) = (
             camera.intrinsics.width as f64,
             camera.intrinsics.height as f64,
         );
-        world.iter().enumerate().all(|(i, pose)| {
-            pose.is_none_or(|pose| {
-                camera
-                    .project(&self.top_centre(i, &pose))
-                    .is_some_and(|(u, v, _)| {
-                        let inside = u >= 0.0 && v >= 0.0 && u < width && v < height;
-                        inside
-                            && self
-                                .region
-                                .as_ref()
-                                .is_none_or(|mask| mask[v as usize * width as usize + u as usize])
-                    })
+        camera
+            .project(&self.top_centre(i, pose))
+            .is_some_and(|(u, v, _)| {
+                let inside = u >= 0.0 && v >= 0.0 && u < width && v < height;
+                inside
+                    && self
+                        .region
+                        .as_ref()
+                        .is_none_or(|mask| mask[v as usize * width as usize + u as usize])
             })
-        })
     }
 
     /// Whether two placed objects interpenetrate beyond the tolerance, or one enters an object
     /// held fixed ([`Model::fixed`]).
     pub fn collides(&self, world: &[Option<Isometry3<f64>>]) -> bool {
-        let interpenetrate = |pose_a: &Isometry3<f64>,
-                              a: &Geometry,
-                              pose_b: &Isometry3<f64>,
-                              b: &Geometry| {
-            let reach = (a.size.norm() + b.size.norm()) / 2.0;
-            (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
-                && collision::penetrates(pose_a, a, pose_b, b, self.validity.penetration_tolerance)
-        };
         world.iter().enumerate().any(|(a, pose_a)| {
             let Some(pose_a) = pose_a else { return false };
             let geometry = &self.geometries[a];
@@ -440,8 +466,21 @@ impl Model {
             placed
                 .filter_map(|(b, pose_b)| pose_b.as_ref().map(|p| (p, &self.geometries[b])))
                 .chain(self.fixed.iter().map(|(g, p)| (p, g)))
-                .any(|(pose_b, other)| interpenetrate(pose_a, geometry, pose_b, other))
+                .any(|(pose_b, other)| self.interpenetrate(pose_a, geometry, pose_b, other))
         })
+    }
+
+    /// Whether two placed geometries interpenetrate beyond the tolerance.
+    fn interpenetrate(
+        &self,
+        pose_a: &Isometry3<f64>,
+        a: &Geometry,
+        pose_b: &Isometry3<f64>,
+        b: &Geometry,
+    ) -> bool {
+        let reach = (a.size.norm() + b.size.norm()) / 2.0;
+        (pose_a.translation.vector - pose_b.translation.vector).norm() <= reach
+            && collision::penetrates(pose_a, a, pose_b, b, self.validity.penetration_tolerance)
     }
 
     /// Keeps a pose on its support: the centre over the parent's surface (objects on the
