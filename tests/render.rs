@@ -365,3 +365,60 @@ fn the_likelihood_ranks_the_true_scene_above_perturbed_ones() {
         }
     }
 }
+
+/// Objects drawn over a rendering of the others (`render_over`, as the polish steps one object)
+/// give the whole scene's image pixel for pixel, and `score_over` its score, for every object
+/// of random scenes, under both measurement models — and again after the layer moved once.
+#[test]
+fn objects_drawn_over_the_others_are_the_whole_scene() {
+    let database = database();
+    let camera = Camera::kinect_pr2().downsampled(4);
+    let renderer = Renderer::new(camera, &database, "table-top").expect("known table");
+    for seed in 0..12u64 {
+        let truth = RandomScene {
+            objects: 2 + seed as usize % 5,
+            ..RandomScene::default()
+        }
+        .draw(&database, &mut ChaCha8Rng::seed_from_u64(seed));
+        let observation =
+            KinectNoise::default().apply(&renderer.render_scene(&truth, &database), &camera, seed);
+        let placements = renderer.placements(&truth, &database);
+        for model in [
+            LikelihoodModel::robust(),
+            LikelihoodModel::sliding_window_ssd(),
+        ] {
+            let likelihood =
+                Likelihood::new(model, observation.clone(), &renderer).expect("sizes agree");
+            for moving in 0..placements.len() {
+                let others: Vec<Placed> = placements
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != moving)
+                    .map(|(_, p)| *p)
+                    .collect();
+                let mut base = renderer.workspace();
+                renderer.render(&others, &mut base);
+                let base_score = likelihood.score(&base);
+                let mut layer = base.layer();
+                let mut shifted = placements[moving];
+                for step in [0.0f32, 0.01] {
+                    shifted.pose.translation.vector.x += step;
+                    renderer.render_over(&base, &[shifted], &mut layer);
+                    let mut whole = renderer.workspace();
+                    let mut all = others.clone();
+                    all.push(shifted);
+                    renderer.render(&all, &mut whole);
+                    assert_eq!(layer.depth().data(), whole.depth().data(), "scene {seed}");
+                    let (over, full) = (
+                        likelihood.score_over(&base, base_score, &layer),
+                        likelihood.score(&whole),
+                    );
+                    assert!(
+                        (over - full).abs() < 1e-3 * full.abs().max(1.0),
+                        "{over} vs {full}"
+                    );
+                }
+            }
+        }
+    }
+}

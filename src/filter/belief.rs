@@ -62,6 +62,12 @@ const MENDS: usize = 3;
 /// Iterations after a move, at least, to weigh the newcomer against the old MAP.
 const AFTER_MOVE: usize = 3;
 
+/// Iterations after a move, at most. A belief whose estimate never settles (an object hidden
+/// for good keeps its spread wide) would otherwise iterate to `max_iterations` after every
+/// move: at ten objects, 30 iterations of 3,500 particles each time, for newcomers that are
+/// weighed within a few.
+const AFTER_MOVE_MOST: usize = 2 * AFTER_MOVE;
+
 /// Neighbours of the MAP whose best particle comes within this many tempered log-units of
 /// the MAP's enter the belief ([`super::refine`]).
 const MOVE_MARGIN: f64 = 3.0;
@@ -236,7 +242,7 @@ impl Belief {
             least
         };
         self.pending = 0;
-        self.settle(least, &mut progress);
+        self.settle(least, self.config.max_iterations, &mut progress);
         self.take_moves(&mut progress);
         for round in 0..MENDS {
             if self.model.objects.len() < LOCAL_MIN || self.deadline.passed() {
@@ -248,7 +254,7 @@ impl Belief {
             if (good && round > 0) || !self.mend(good) {
                 break;
             }
-            self.settle(AFTER_MOVE, &mut progress);
+            self.settle(AFTER_MOVE, AFTER_MOVE_MOST, &mut progress);
             self.take_moves(&mut progress);
         }
         self.estimate()
@@ -263,7 +269,7 @@ impl Belief {
             let Some(better) = self.take_move() else {
                 break;
             };
-            self.settle(AFTER_MOVE, progress);
+            self.settle(AFTER_MOVE, AFTER_MOVE_MOST, progress);
             if !better {
                 break;
             }
@@ -327,11 +333,12 @@ impl Belief {
         true
     }
 
-    /// Iterates at least `least` times, then until converged or `max_iterations` pass — or
-    /// the deadline, after one iteration.
-    fn settle(&mut self, least: usize, progress: &mut impl FnMut(&IterationStats)) {
+    /// Iterates at least `least` times, then until converged or `most` (at most
+    /// `max_iterations`) pass — or the deadline, after one iteration.
+    fn settle(&mut self, least: usize, most: usize, progress: &mut impl FnMut(&IterationStats)) {
         let mut done = 0;
-        while done < self.config.max_iterations && (done < least || !self.is_converged()) {
+        let most = most.min(self.config.max_iterations);
+        while done < most && (done < least || !self.is_converged()) {
             if done > 0 && self.deadline.passed() {
                 break;
             }

@@ -173,6 +173,18 @@ impl Structure {
         self.order().len() == present
     }
 
+    /// Object `i` and everything resting on or in it, at any depth: what moves when it does.
+    pub fn carried(&self, i: usize) -> Vec<usize> {
+        let mut carried = vec![i];
+        let mut next = 0;
+        while next < carried.len() {
+            let parent = carried[next];
+            carried.extend(self.children(parent));
+            next += 1;
+        }
+        carried
+    }
+
     /// The objects resting on or in object `i`.
     pub fn children(&self, i: usize) -> impl Iterator<Item = usize> + '_ {
         (0..self.parents.len())

@@ -221,6 +221,28 @@ impl Likelihood {
         self.background_total + change
     }
 
+    /// log p(z | x) of the hypothesis last rendered into `layer` over `base`
+    /// ([`Renderer::render_over`]), given `base`'s own score: how each pixel of the layer's
+    /// region departs from `base`'s term there. Equal to [`Likelihood::score`] of the whole
+    /// rendering up to the order of summation.
+    pub fn score_over(&self, base: &Workspace, base_score: f64, layer: &Workspace) -> f64 {
+        let roi = layer.roi();
+        let (depth, under) = (layer.depth().data(), base.depth().data());
+        let width = self.observation.width() as usize;
+        let mut change = 0.0f64;
+        for v in roi.v0 as usize..roi.v1 as usize {
+            let mut row = 0.0f32;
+            for u in roi.u0 as usize..roi.u1 as usize {
+                let index = v * width + u;
+                if depth[index] != under[index] {
+                    row += self.term(u, v, depth[index]) - self.term(u, v, under[index]);
+                }
+            }
+            change += row as f64;
+        }
+        base_score + change
+    }
+
     /// How many pixels carry one independent pixel's evidence, measured on the residual of
     /// the hypothesis last rendered into `workspace`: the integrated autocorrelation of the
     /// standardized residual (observed − rendered)/σ inside the region of interest, along rows

@@ -357,12 +357,25 @@ impl Model {
     /// The placements the renderer draws for world poses.
     pub fn placements(&self, world: &[Option<Isometry3<f64>>], out: &mut Vec<Placed>) {
         out.clear();
-        out.extend(world.iter().enumerate().filter_map(|(i, pose)| {
-            pose.map(|pose| Placed {
-                mesh: self.meshes[i],
-                pose: pose.cast::<f32>(),
-            })
-        }));
+        out.extend((0..world.len()).filter_map(|i| self.placement(i, world)));
+    }
+
+    /// The placements of objects `which` alone, at world poses `world`.
+    pub fn placements_of(
+        &self,
+        which: &[usize],
+        world: &[Option<Isometry3<f64>>],
+        out: &mut Vec<Placed>,
+    ) {
+        out.clear();
+        out.extend(which.iter().filter_map(|&i| self.placement(i, world)));
+    }
+
+    fn placement(&self, i: usize, world: &[Option<Isometry3<f64>>]) -> Option<Placed> {
+        world[i].map(|pose| Placed {
+            mesh: self.meshes[i],
+            pose: pose.cast::<f32>(),
+        })
     }
 
     /// Renders the objects at world poses `world` (absent where `None`) into a fresh workspace.

@@ -64,30 +64,76 @@ pub fn polish(
     }
     for (step, turn) in STEPS {
         for &i in &placed {
-            let turns = estimate_yaw && model.geometries[i].yaw_period().is_some();
-            let moves = [
-                (step, 0.0, 0.0),
-                (-step, 0.0, 0.0),
-                (0.0, step, 0.0),
-                (0.0, -step, 0.0),
-                (0.0, 0.0, turn),
-                (0.0, 0.0, -turn),
-            ];
-            for (dx, dy, dyaw) in moves {
-                if dyaw != 0.0 && !turns {
-                    continue;
-                }
-                let mut poses = particle.poses.clone();
-                poses[i].x += dx;
-                poses[i].y += dy;
-                poses[i].yaw += dyaw;
-                model.clamp(i, structure.parents[i], &mut poses[i]);
-                let value = score(&poses);
-                if value > particle.log_likelihood {
-                    particle.poses = poses;
-                    particle.log_likelihood = value;
-                }
-            }
+            step_object(
+                model,
+                likelihood,
+                structure,
+                particle,
+                i,
+                (step, turn),
+                estimate_yaw,
+            );
+        }
+    }
+    particle.log_likelihood = score(&particle.poses);
+}
+
+/// Object `i`, with what it carries, stepped by ±`step` in x and y and (where it has one)
+/// ±`turn` in yaw, each step that raises the likelihood kept. The other objects do not move, so
+/// they are drawn once, as the base the moving ones are drawn and scored over
+/// ([`crate::render::Renderer::render_over`]): a step costs the moving objects' pixels, not
+/// the scene's.
+fn step_object(
+    model: &Model,
+    likelihood: &Likelihood,
+    structure: &Structure,
+    particle: &mut Particle,
+    i: usize,
+    (step, turn): (f64, f64),
+    estimate_yaw: bool,
+) {
+    let moving = structure.carried(i);
+    let mut world = Vec::new();
+    model.world_poses(structure, &particle.poses, &mut world);
+    let mut fixed = world.clone();
+    for &m in &moving {
+        fixed[m] = None;
+    }
+    let base = model.render_world(&fixed);
+    let base_score = likelihood.score(&base);
+    let (mut layer, mut placements) = (base.layer(), Vec::new());
+    let mut score = |world: &[Option<nalgebra::Isometry3<f64>>]| {
+        if !moving.iter().all(|&m| model.may_stand(m, world)) {
+            return f64::NEG_INFINITY;
+        }
+        model.placements_of(&moving, world, &mut placements);
+        model.renderer.render_over(&base, &placements, &mut layer);
+        likelihood.score_over(&base, base_score, &layer)
+    };
+    let mut current = score(&world);
+    let turns = estimate_yaw && model.geometries[i].yaw_period().is_some();
+    let moves = [
+        (step, 0.0, 0.0),
+        (-step, 0.0, 0.0),
+        (0.0, step, 0.0),
+        (0.0, -step, 0.0),
+        (0.0, 0.0, turn),
+        (0.0, 0.0, -turn),
+    ];
+    for (dx, dy, dyaw) in moves {
+        if dyaw != 0.0 && !turns {
+            continue;
+        }
+        let mut poses = particle.poses.clone();
+        poses[i].x += dx;
+        poses[i].y += dy;
+        poses[i].yaw += dyaw;
+        model.clamp(i, structure.parents[i], &mut poses[i]);
+        model.world_poses(structure, &poses, &mut world);
+        let value = score(&world);
+        if value > current {
+            particle.poses = poses;
+            current = value;
         }
     }
 }

@@ -35,6 +35,13 @@ const ENTRANTS: usize = 3;
 /// Particles each neighbour's local search holds.
 const PARTICLES: usize = 24;
 
+/// Neighbours whose local search goes on past its start: those whose best start is likeliest.
+/// A start already stands the moved objects where the image shows them or where they stood,
+/// and the search's steps (6 mm and finer) cannot carry an object far, so a neighbour whose
+/// start trails these many others' is not the one to find; at ten objects, a hundred and fifty
+/// neighbours would each cost a whole search and a polish.
+const SEARCHED: usize = 24;
+
 /// Draws per object when [`Search::relocate`] moves it to unexplained points.
 const RELOCATIONS: usize = 12;
 
@@ -90,11 +97,28 @@ impl Search<'_> {
         margin: f64,
         seed: u64,
     ) -> Vec<(Structure, Vec<Particle>)> {
-        let mut found: Vec<(Structure, Vec<Particle>)> = candidates
+        let mut started: Vec<(Structure, Vec<Particle>, ChaCha8Rng)> = candidates
             .into_par_iter()
             .enumerate()
             .map(|(k, candidate)| {
-                let particles = self.local_search(from, best, &candidate, seed ^ (k as u64 + 1));
+                let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (k as u64 + 1));
+                let mut particles = self.starts(from, best, &candidate, &mut rng);
+                score_particles(self.model, self.likelihood, &candidate, &mut particles);
+                (candidate, particles, rng)
+            })
+            .collect();
+        let top = |particles: &[Particle]| {
+            particles
+                .iter()
+                .map(|p| p.log_likelihood)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        started.sort_by(|a, b| top(&b.1).total_cmp(&top(&a.1)));
+        started.truncate(SEARCHED);
+        let mut found: Vec<(Structure, Vec<Particle>)> = started
+            .into_par_iter()
+            .map(|(candidate, particles, mut rng)| {
+                let particles = self.local_search(&candidate, particles, &mut rng);
                 (candidate, particles)
             })
             .filter(|(_, particles)| {
@@ -149,19 +173,14 @@ impl Search<'_> {
         found.into_iter().next()
     }
 
-    /// A short search of `candidate`'s poses from `best` (a particle of `from`): the moved
-    /// objects started from where they stood or drawn afresh ([`Search::starts`]), then rounds
-    /// of keeping the better half and diffusing.
+    /// A short search of `candidate`'s poses from its scored starts ([`Search::starts`]): rounds
+    /// of keeping the better half and diffusing, the best polished.
     fn local_search(
         &self,
-        from: &Structure,
-        best: &Particle,
         candidate: &Structure,
-        seed: u64,
+        mut particles: Vec<Particle>,
+        rng: &mut ChaCha8Rng,
     ) -> Vec<Particle> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut particles = self.starts(from, best, candidate, &mut rng);
-        score_particles(self.model, self.likelihood, candidate, &mut particles);
         for sigma in STEPS {
             particles.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
             let half = PARTICLES / 2;
@@ -173,7 +192,7 @@ impl Search<'_> {
                     self.model,
                     sigma,
                     self.config.estimate_yaw,
-                    &mut rng,
+                    rng,
                 );
                 particles[k] = copy;
             }

@@ -40,6 +40,14 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// A copy of this rendering to draw more objects over ([`Renderer::render_over`]).
+    pub fn layer(&self) -> Workspace {
+        Workspace {
+            roi: PixelRect::default(),
+            ..self.clone()
+        }
+    }
+
     /// The rendered image (background outside [`Workspace::roi`]).
     pub fn depth(&self) -> &DepthImage {
         &self.depth
@@ -262,6 +270,29 @@ impl Renderer {
         if roi.is_empty() {
             return;
         }
+        let Workspace { depth, scratch, .. } = workspace;
+        for object in objects {
+            self.draw(depth, roi, object, scratch);
+        }
+    }
+
+    /// Renders `objects` over the scene already drawn in `base` (its objects stay where they
+    /// are): `workspace` must start as a copy of `base`; the region the previous call drew is
+    /// restored from `base`, and the new region of interest is only `objects`'. Pixel for
+    /// pixel, the image is the one [`Renderer::render`] draws of `base`'s objects and
+    /// `objects` together, at the cost of drawing `objects` alone.
+    pub fn render_over(&self, base: &Workspace, objects: &[Placed], workspace: &mut Workspace) {
+        let width = self.camera.intrinsics.width as usize;
+        let old = workspace.roi;
+        if !old.is_empty() {
+            let (from, depth) = (base.depth.data(), workspace.depth.data_mut());
+            for v in old.v0 as usize..old.v1 as usize {
+                let span = v * width + old.u0 as usize..v * width + old.u1 as usize;
+                depth[span.clone()].copy_from_slice(&from[span]);
+            }
+        }
+        let roi = self.region_of_interest(objects);
+        workspace.roi = roi;
         let Workspace { depth, scratch, .. } = workspace;
         for object in objects {
             self.draw(depth, roi, object, scratch);
