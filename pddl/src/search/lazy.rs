@@ -2,11 +2,15 @@
 //!
 //! Successors enter the open lists with their parent's h and are evaluated only when taken
 //! out. Each evaluator has two open lists — all successors, and those reached by a preferred
-//! operator of the parent (the union of every evaluator's preferred operators) — and the lists
-//! take turns as Fast Downward's alternation open list does: the list used least so far goes
-//! next, and each time some evaluator's best h improves, every preferred list gets 1,000 extra
-//! turns (boosting, Fast Downward's default). With h_FF and landmark count this is LAMA's first
-//! iteration (`lama-first`).
+//! operator of the parent (the union of every evaluator's preferred operators) — in Fast
+//! Downward's order (the first evaluator's two lists, then the next one's), and the lists take
+//! turns as Fast Downward's alternation open list does: the list used least so far goes next,
+//! the first among equals, and each time some evaluator's best h improves on a value seen
+//! before, every preferred list gets 1,000 extra turns (boosting, Fast Downward's default; the
+//! initial state's values set the bests and boost nothing). A path-dependent evaluator hears
+//! of a transition only when it reaches a state not evaluated before, as in Fast Downward's
+//! lazy search, so a closed state keeps the landmarks of the path that first reached it. With
+//! h_FF and landmark count this is LAMA's first iteration (`lama-first`).
 
 use super::space::Space;
 use super::{Limits, Outcome, SearchResult, Watch};
@@ -36,9 +40,10 @@ pub fn search(
     let mut space = Space::new(task);
     let root = space.root;
     let count = evaluators.len();
+    // Fast Downward's order: each evaluator's list of all successors, then its preferred list.
     let mut lists: Vec<OpenList> = (0..2 * count)
         .map(|index| OpenList {
-            preferred_only: index >= count,
+            preferred_only: index % 2 == 1,
             ..OpenList::default()
         })
         .collect();
@@ -72,11 +77,12 @@ pub fn search(
                 if task.is_goal(&state) {
                     return space.solved(current);
                 }
+                // The initial state sets the best values without a boost, as in Fast Downward.
                 let mut progress = false;
                 for (best, &value) in best.iter_mut().zip(&values) {
                     if value < *best {
+                        progress |= *best != u64::MAX;
                         *best = value;
-                        progress = true;
                     }
                 }
                 if progress {
@@ -97,7 +103,7 @@ pub fn search(
                     let is_preferred = preferred_ops.binary_search(&op).is_ok();
                     for (index, list) in lists.iter_mut().enumerate() {
                         if !list.preferred_only || is_preferred {
-                            let entry = (values[index % count], sequence, current, op);
+                            let entry = (values[index / 2], sequence, current, op);
                             list.heap.push(Reverse(entry));
                         }
                     }
@@ -130,11 +136,13 @@ pub fn search(
             space.parents.push((parent, op));
             closed.push(false);
         }
-        for evaluator in evaluators.iter_mut() {
-            evaluator.notify_transition(parent, op, child, &next);
-        }
+        // Only a state reached for the first time hears of its path, as in Fast Downward's
+        // lazy search: a closed state's landmarks stay those of the path that reached it.
         if closed[child.index()] {
             continue;
+        }
+        for evaluator in evaluators.iter_mut() {
+            evaluator.notify_transition(parent, op, child, &next);
         }
         current = child;
         std::mem::swap(&mut state, &mut next);
