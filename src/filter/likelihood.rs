@@ -8,7 +8,7 @@
 //! region of interest: outside it every hypothesis renders the same background, whose per-pixel
 //! terms are computed once, so the total is exact at a fraction of the cost.
 
-use crate::render::{Placed, Renderer, Workspace};
+use crate::render::{PixelRect, Placed, Renderer, Workspace};
 use crate::sensor::{DepthImage, KinectNoise};
 use rayon::prelude::*;
 
@@ -204,21 +204,11 @@ impl Likelihood {
     /// plus, inside the region of interest, how each pixel's term departs from the background's
     /// (nothing where the rendering is the background's).
     pub fn score(&self, workspace: &Workspace) -> f64 {
-        let roi = workspace.roi();
         let depth = workspace.depth().data();
-        let width = self.observation.width() as usize;
-        let mut change = 0.0f64;
-        for v in roi.v0 as usize..roi.v1 as usize {
-            let mut row = 0.0f32;
-            for u in roi.u0 as usize..roi.u1 as usize {
-                let index = v * width + u;
-                if depth[index] != self.background[index] {
-                    row += self.term(u, v, depth[index]) - self.background_terms[index];
-                }
-            }
-            change += row as f64;
-        }
-        self.background_total + change
+        self.background_total
+            + self.change(workspace.roi(), depth, &self.background, |_, _, index| {
+                self.background_terms[index]
+            })
     }
 
     /// log p(z | x) of the hypothesis last rendered into `layer` over `base`
@@ -226,8 +216,22 @@ impl Likelihood {
     /// region departs from `base`'s term there. Equal to [`Likelihood::score`] of the whole
     /// rendering up to the order of summation.
     pub fn score_over(&self, base: &Workspace, base_score: f64, layer: &Workspace) -> f64 {
-        let roi = layer.roi();
         let (depth, under) = (layer.depth().data(), base.depth().data());
+        base_score
+            + self.change(layer.roi(), depth, under, |u, v, index| {
+                self.term(u, v, under[index])
+            })
+    }
+
+    /// The sum over `roi` of each pixel's term for `depth` less its term for `under` (given
+    /// by `under_term`), skipping the pixels where the two depths agree.
+    fn change(
+        &self,
+        roi: PixelRect,
+        depth: &[f32],
+        under: &[f32],
+        under_term: impl Fn(usize, usize, usize) -> f32,
+    ) -> f64 {
         let width = self.observation.width() as usize;
         let mut change = 0.0f64;
         for v in roi.v0 as usize..roi.v1 as usize {
@@ -235,12 +239,12 @@ impl Likelihood {
             for u in roi.u0 as usize..roi.u1 as usize {
                 let index = v * width + u;
                 if depth[index] != under[index] {
-                    row += self.term(u, v, depth[index]) - self.term(u, v, under[index]);
+                    row += self.term(u, v, depth[index]) - under_term(u, v, index);
                 }
             }
             change += row as f64;
         }
-        base_score + change
+        change
     }
 
     /// How many pixels carry one independent pixel's evidence, measured on the residual of
