@@ -86,7 +86,8 @@ pub struct Search<'a> {
 impl Search<'_> {
     /// The candidates whose local search's best particle comes within `margin` log-units of
     /// `best` — the MAP graph `from`'s best particle — or beats it, best first, at most
-    /// [`ENTRANTS`], each with its particles (most likely first). A neighbour as good as the
+    /// [`ENTRANTS`], each with its particles (most likely first). Every candidate's starts are
+    /// scored; the [`SEARCHED`] with the likeliest search on. A neighbour as good as the
     /// MAP enters too: the image cannot tell them apart (a block on one of two stacks hidden
     /// behind a box), and the posterior must say so.
     pub fn good_moves(
