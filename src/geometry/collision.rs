@@ -88,9 +88,7 @@ pub fn penetrates(
             let overlap = box_a.maxs.coords.inf(&box_b.maxs.coords)
                 - box_a.mins.coords.sup(&box_b.mins.coords);
             overlap.min() > tolerance
-                && pair_depth(&placed_a, part_a, &placed_b, part_b)
-                    .max(pair_depth(&placed_b, part_b, &placed_a, part_a))
-                    > tolerance
+                && pair_depth(&placed_a, part_a, &placed_b, part_b) > tolerance
         })
     })
 }
@@ -114,13 +112,6 @@ pub fn penetration(
     pose_b: &Isometry3<f64>,
     b: &Geometry,
 ) -> f64 {
-    // parry's contact of two deeply overlapping convex hulls can come out near zero in one
-    // order of the pair and right in the other (two cans 45 mm into each other read 0.2 mm one
-    // way): the deeper of both orders is the depth.
-    one_way(pose_a, a, pose_b, b).max(one_way(pose_b, b, pose_a, a))
-}
-
-fn one_way(pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &Geometry) -> f64 {
     let (pose_a, pose_b) = (pose_a.cast::<f32>(), pose_b.cast::<f32>());
     let mut deepest = 0.0f32;
     for part_a in &a.parts {
@@ -133,11 +124,13 @@ fn one_way(pose_a: &Isometry3<f64>, a: &Geometry, pose_b: &Isometry3<f64>, b: &G
     deepest as f64
 }
 
-/// How deep two placed convex parts overlap, as parry's contact reads it in this order (0
-/// when apart). Every pair is convex–convex, which parry always supports; an unsupported pair
-/// would mean a new shape kind, and then "no contact" is the safe reading. Two upright boxes
-/// — most pairs of a tabletop scene — are separated along an axis by the separating-axis
-/// test, exactly and without the contact query's iterations.
+/// How deep two placed convex parts overlap (0 when apart). Two upright boxes — most pairs of
+/// a tabletop scene — are separated along an axis by the separating-axis test, exactly and
+/// without the contact query's iterations. Other pairs ask parry's contact query both ways:
+/// for two deeply overlapping convex hulls it can come out near zero in one order and right in
+/// the other (two cans 45 mm into each other read 0.2 mm one way), so the deeper is the depth.
+/// Every pair is convex–convex, which parry always supports; an unsupported pair would mean a
+/// new shape kind, and then "no contact" is the safe reading.
 fn pair_depth(
     placed_a: &Isometry3<f32>,
     part_a: &ConvexPart,
@@ -149,16 +142,13 @@ fn pair_depth(
             return upright_boxes_depth(placed_a, a, placed_b, b);
         }
     }
-    match query::contact(
-        placed_a,
-        part_a.shape.as_ref(),
-        placed_b,
-        part_b.shape.as_ref(),
-        0.0,
-    ) {
-        Ok(Some(contact)) => (-contact.dist).max(0.0),
-        _ => 0.0,
-    }
+    let one_way = |p: &Isometry3<f32>, s: &ConvexPart, q: &Isometry3<f32>, t: &ConvexPart| {
+        match query::contact(p, s.shape.as_ref(), q, t.shape.as_ref(), 0.0) {
+            Ok(Some(contact)) => (-contact.dist).max(0.0),
+            _ => 0.0,
+        }
+    };
+    one_way(placed_a, part_a, placed_b, part_b).max(one_way(placed_b, part_b, placed_a, part_a))
 }
 
 /// Whether a placement turns only about the vertical.

@@ -255,25 +255,7 @@ impl Renderer {
     /// interest, then draws only within the new one. Allocates nothing once the workspace's
     /// scratch has grown to the largest mesh.
     pub fn render(&self, objects: &[Placed], workspace: &mut Workspace) {
-        let width = self.camera.intrinsics.width as usize;
-        let old = workspace.roi;
-        if !old.is_empty() {
-            let background = self.background.data();
-            let depth = workspace.depth.data_mut();
-            for v in old.v0 as usize..old.v1 as usize {
-                let span = v * width + old.u0 as usize..v * width + old.u1 as usize;
-                depth[span.clone()].copy_from_slice(&background[span]);
-            }
-        }
-        let roi = self.region_of_interest(objects);
-        workspace.roi = roi;
-        if roi.is_empty() {
-            return;
-        }
-        let Workspace { depth, scratch, .. } = workspace;
-        for object in objects {
-            self.draw(depth, roi, object, scratch);
-        }
+        self.draw_over(&self.background, objects, workspace);
     }
 
     /// Renders `objects` over the scene already drawn in `base` (its objects stay where they
@@ -282,10 +264,16 @@ impl Renderer {
     /// pixel, the image is the one [`Renderer::render`] draws of `base`'s objects and
     /// `objects` together, at the cost of drawing `objects` alone.
     pub fn render_over(&self, base: &Workspace, objects: &[Placed], workspace: &mut Workspace) {
+        self.draw_over(&base.depth, objects, workspace);
+    }
+
+    /// Restores the region `workspace` last drew from `under`, then draws `objects` within
+    /// their own region of interest.
+    fn draw_over(&self, under: &DepthImage, objects: &[Placed], workspace: &mut Workspace) {
         let width = self.camera.intrinsics.width as usize;
         let old = workspace.roi;
         if !old.is_empty() {
-            let (from, depth) = (base.depth.data(), workspace.depth.data_mut());
+            let (from, depth) = (under.data(), workspace.depth.data_mut());
             for v in old.v0 as usize..old.v1 as usize {
                 let span = v * width + old.u0 as usize..v * width + old.u1 as usize;
                 depth[span.clone()].copy_from_slice(&from[span]);
@@ -293,6 +281,9 @@ impl Renderer {
         }
         let roi = self.region_of_interest(objects);
         workspace.roi = roi;
+        if roi.is_empty() {
+            return;
+        }
         let Workspace { depth, scratch, .. } = workspace;
         for object in objects {
             self.draw(depth, roi, object, scratch);
