@@ -70,14 +70,24 @@ struct Relaxed {
     task_facts: usize,
 }
 
+/// One operator's state in the current evaluation.
+#[derive(Clone, Copy, Default)]
+struct OpScratch {
+    /// The cost left after this evaluation's cuts.
+    cost: u64,
+    /// The h_max of `supporter`.
+    supporter_cost: u64,
+    /// The costliest precondition (`NONE` where the state does not reach the operator).
+    supporter: u32,
+    /// Preconditions not yet reached, in the first exploration.
+    unsatisfied: u32,
+}
+
 /// See the [module](self).
 pub struct LmCut {
     relaxed: Relaxed,
-    // Scratch space, per operator.
-    cost: Vec<u64>,
-    unsatisfied: Vec<u32>,
-    supporter: Vec<u32>,
-    supporter_cost: Vec<u64>,
+    /// Scratch space, per operator: what the explorations read together, side by side.
+    ops: Vec<OpScratch>,
     /// The supporters the goal zone's marking replaced this round, to put back after the cut.
     replaced: Vec<(u32, u32)>,
     /// Per operator, the last round in which it had an effect in the goal zone.
@@ -149,10 +159,7 @@ impl LmCut {
                 goal_fact,
                 task_facts: facts,
             },
-            cost: vec![0; count],
-            unsatisfied: vec![0; count],
-            supporter: vec![NONE; count],
-            supporter_cost: vec![INFINITE; count],
+            ops: vec![OpScratch::default(); count],
             replaced: Vec::new(),
             into_zone: vec![0; count],
             round: 0,
@@ -177,7 +184,9 @@ impl LmCut {
     }
 
     fn run(&mut self, state: &[u64], incremental: bool) -> Option<u64> {
-        self.cost.copy_from_slice(&self.relaxed.base_cost);
+        for (op, &cost) in self.ops.iter_mut().zip(&self.relaxed.base_cost) {
+            op.cost = cost;
+        }
         self.first_exploration(state);
         let goal = self.relaxed.goal_fact as usize;
         if self.hmax[goal] == INFINITE {
@@ -194,7 +203,7 @@ impl LmCut {
             let landmark = self
                 .cut
                 .iter()
-                .map(|&op| self.cost[op as usize])
+                .map(|&op| self.ops[op as usize].cost)
                 .min()
                 .unwrap_or(0);
             self.zone.fill(Zone::Unmarked);
@@ -205,7 +214,7 @@ impl LmCut {
             }
             total += landmark;
             for &op in &self.cut {
-                self.cost[op as usize] -= landmark;
+                self.ops[op as usize].cost -= landmark;
             }
             if incremental {
                 self.incremental_exploration();
@@ -216,42 +225,10 @@ impl LmCut {
         Some(total)
     }
 
-    /// Lowers `fact`'s h_max to `cost`, reached by operator `op`, if that is cheaper.
-    #[inline]
-    fn reach(&mut self, fact: u32, cost: u64, op: u32) {
-        if cost < self.hmax[fact as usize] {
-            self.hmax[fact as usize] = cost;
-            self.reached_by[fact as usize] = op;
-            self.queue.push(cost, fact);
-        }
-    }
-
-    /// Sets `op`'s supporter to its costliest precondition (the last among equals: on depot p03
-    /// this takes A* from 73,357 expansions with the first to 12,074; Fast Downward's 7,543).
-    #[inline]
-    fn choose_supporter(&mut self, op: usize) {
-        let mut best = NONE;
-        let mut best_cost = 0;
-        for &fact in self.relaxed.precondition.get(op) {
-            let cost = self.hmax[fact as usize];
-            if best == NONE || cost >= best_cost {
-                best = fact;
-                best_cost = cost;
-            }
-        }
-        self.set_supporter(op, best);
-        self.supporter_cost[op] = best_cost;
-    }
-
     /// Makes `fact` the supporter of reached operator `op`, in the support lists too.
     #[inline]
     fn set_supporter(&mut self, op: usize, fact: u32) {
-        let before = self.supporter[op];
-        if before != fact {
-            self.supported.unlink(op as u32, before);
-            self.supported.link(op as u32, fact);
-            self.supporter[op] = fact;
-        }
+        set_supporter(&mut self.ops[op], &mut self.supported, op, fact);
     }
 
     /// h_max from scratch under the current costs, with each reached operator's supporter.
@@ -262,46 +239,51 @@ impl LmCut {
     /// the highest id (the last in the sorted list) is kept — the choice function's rule.
     fn first_exploration(&mut self, state: &[u64]) {
         self.hmax.fill(INFINITE);
-        self.supporter.fill(0);
-        self.supporter_cost.fill(0);
         self.queue.clear();
-        self.unsatisfied
-            .copy_from_slice(&self.relaxed.precondition_count);
-        for_each_true(state, self.relaxed.task_facts, |fact| {
-            self.reach(fact, 0, NONE)
+        for (op, &count) in self.ops.iter_mut().zip(&self.relaxed.precondition_count) {
+            op.supporter = 0;
+            op.supporter_cost = 0;
+            op.unsatisfied = count;
+        }
+        let relaxed = &self.relaxed;
+        let ops = &mut self.ops[..];
+        let mut frontier = Frontier {
+            hmax: &mut self.hmax,
+            reached_by: &mut self.reached_by,
+            queue: &mut self.queue,
+        };
+        for_each_true(state, relaxed.task_facts, |fact| {
+            frontier.reach(fact, 0, NONE)
         });
-        self.reach(self.relaxed.init_fact, 0, NONE);
-        while let Some((cost, fact)) = self.queue.pop() {
-            if cost > self.hmax[fact as usize] {
+        frontier.reach(relaxed.init_fact, 0, NONE);
+        while let Some((cost, fact)) = frontier.queue.pop() {
+            if cost > frontier.hmax[fact as usize] {
                 continue;
             }
-            for slot in 0..self.relaxed.precondition_of.get(fact as usize).len() {
-                let op = self.relaxed.precondition_of.get(fact as usize)[slot] as usize;
+            for &op in relaxed.precondition_of.get(fact as usize) {
+                let scratch = &mut ops[op as usize];
                 // `cost` never falls below an earlier precondition's: it is a new maximum,
-                // or ties it.
-                if cost > self.supporter_cost[op] || fact > self.supporter[op] {
-                    self.supporter[op] = fact;
-                    self.supporter_cost[op] = cost;
-                }
-                self.unsatisfied[op] -= 1;
-                if self.unsatisfied[op] == 0 {
-                    let reached = cost + self.cost[op];
-                    for slot in 0..self.relaxed.effect.get(op).len() {
-                        let effect = self.relaxed.effect.get(op)[slot];
-                        self.reach(effect, reached, op as u32);
+                // or ties it (then the higher id is kept). Written as selects: which
+                // precondition comes out last is data the branch predictor cannot guess.
+                let take = (cost > scratch.supporter_cost) | (fact > scratch.supporter);
+                scratch.supporter = if take { fact } else { scratch.supporter };
+                scratch.supporter_cost = cost;
+                scratch.unsatisfied -= 1;
+                if scratch.unsatisfied == 0 {
+                    let reached = cost + scratch.cost;
+                    for &effect in relaxed.effect.get(op as usize) {
+                        frontier.reach(effect, reached, op);
                     }
                 }
             }
         }
         // Operators the state does not reach have no supporter (their partial one is stale).
         self.supported.clear();
-        for (op, (supporter, &unsatisfied)) in
-            self.supporter.iter_mut().zip(&self.unsatisfied).enumerate()
-        {
-            if unsatisfied == 0 {
-                self.supported.link(op as u32, *supporter);
+        for (op, scratch) in self.ops.iter_mut().enumerate() {
+            if scratch.unsatisfied == 0 {
+                self.supported.link(op as u32, scratch.supporter);
             } else {
-                *supporter = NONE;
+                scratch.supporter = NONE;
             }
         }
     }
@@ -310,33 +292,47 @@ impl LmCut {
     /// effects, re-choosing the supporter of each operator whose supporter got cheaper.
     fn incremental_exploration(&mut self) {
         self.queue.clear();
-        for index in 0..self.cut.len() {
-            let op = self.cut[index] as usize;
-            let reached = self.supporter_cost[op] + self.cost[op];
-            for slot in 0..self.relaxed.effect.get(op).len() {
-                let effect = self.relaxed.effect.get(op)[slot];
-                self.reach(effect, reached, op as u32);
+        let relaxed = &self.relaxed;
+        let ops = &mut self.ops[..];
+        let supported = &mut self.supported;
+        let mut frontier = Frontier {
+            hmax: &mut self.hmax,
+            reached_by: &mut self.reached_by,
+            queue: &mut self.queue,
+        };
+        for &op in &self.cut {
+            let scratch = &ops[op as usize];
+            let reached = scratch.supporter_cost + scratch.cost;
+            for &effect in relaxed.effect.get(op as usize) {
+                frontier.reach(effect, reached, op);
             }
         }
-        while let Some((cost, fact)) = self.queue.pop() {
-            if cost > self.hmax[fact as usize] {
+        while let Some((cost, fact)) = frontier.queue.pop() {
+            if cost > frontier.hmax[fact as usize] {
                 continue;
             }
             // Re-choosing moves `op` to another fact's list; `next` is read before that.
-            let mut next = self.supported.first(fact);
+            let mut next = supported.first(fact);
             while next != NONE {
                 let op = next as usize;
-                next = self.supported.next(next);
-                if self.supporter_cost[op] <= cost {
+                next = supported.next(next);
+                let before = ops[op].supporter_cost;
+                if before <= cost {
                     continue;
                 }
-                let before = self.supporter_cost[op];
-                self.choose_supporter(op);
-                if self.supporter_cost[op] < before {
-                    let reached = self.supporter_cost[op] + self.cost[op];
-                    for slot in 0..self.relaxed.effect.get(op).len() {
-                        let effect = self.relaxed.effect.get(op)[slot];
-                        self.reach(effect, reached, op as u32);
+                let after = if relaxed.precondition_count[op] == 1 {
+                    // Its one precondition stays its supporter, at the new cost.
+                    cost
+                } else {
+                    let (best, best_cost) = costliest(relaxed.precondition.get(op), frontier.hmax);
+                    set_supporter(&mut ops[op], supported, op, best);
+                    best_cost
+                };
+                ops[op].supporter_cost = after;
+                if after < before {
+                    let reached = after + ops[op].cost;
+                    for &effect in relaxed.effect.get(op) {
+                        frontier.reach(effect, reached, op as u32);
                     }
                 }
             }
@@ -363,12 +359,12 @@ impl LmCut {
                     self.into_zone[op] = self.round;
                     self.entering.push(op as u32);
                 }
-                if self.cost[op] != 0 || self.supporter[op] == NONE {
+                if self.ops[op].cost != 0 || self.ops[op].supporter == NONE {
                     continue;
                 }
                 let chosen = self.zone_supporter(op);
-                if chosen != self.supporter[op] {
-                    self.replaced.push((op as u32, self.supporter[op]));
+                if chosen != self.ops[op].supporter {
+                    self.replaced.push((op as u32, self.ops[op].supporter));
                     self.set_supporter(op, chosen);
                 }
                 if self.zone[chosen as usize] != Zone::Goal {
@@ -387,12 +383,12 @@ impl LmCut {
     /// on elevators p04 it takes Fast Downward from 2,622 expansions to 7,107, and apf, with
     /// both rules, from 2,873 to 14,855.
     fn zone_supporter(&self, op: usize) -> u32 {
-        let current = self.supporter[op];
+        let current = self.ops[op].supporter;
         let in_zone = |fact: u32| self.zone[fact as usize] == Zone::Goal;
         if in_zone(current) {
             return current;
         }
-        let cost = self.supporter_cost[op];
+        let cost = self.ops[op].supporter_cost;
         self.relaxed
             .precondition
             .get(op)
@@ -473,7 +469,7 @@ impl LmCut {
             if op == NONE || self.into_zone[op as usize] == self.round {
                 break false;
             }
-            at = self.supporter[op as usize];
+            at = self.ops[op as usize].supporter;
             if at == NONE {
                 break false;
             }
@@ -504,7 +500,7 @@ impl LmCut {
                 }
                 *budget -= 1;
                 let op = self.relaxed.achievers.get(at)[slot] as usize;
-                let supporter = self.supporter[op];
+                let supporter = self.ops[op].supporter;
                 if supporter == NONE || self.into_zone[op] == self.round {
                     continue;
                 }
@@ -545,12 +541,12 @@ impl LmCut {
         };
         for_each_true(state, self.relaxed.task_facts, &mut start);
         start(self.relaxed.init_fact);
-        let mut budget = self.cost.len();
+        let mut budget = self.ops.len();
         let mut candidates = 0;
         let mut decided = shortcut;
         for index in 0..self.entering.len() {
             let op = self.entering[index];
-            let supporter = self.supporter[op as usize];
+            let supporter = self.ops[op as usize].supporter;
             if supporter == NONE || self.zone[supporter as usize] == Zone::Goal {
                 continue;
             }
@@ -587,6 +583,56 @@ impl LmCut {
                 }
             }
         }
+    }
+}
+
+/// What an exploration updates as it reaches facts: their h_max, the operator that gave it,
+/// the queue. Borrowed apart from the rest of [`LmCut`] so the hot loops keep it in registers.
+struct Frontier<'a> {
+    hmax: &'a mut [u64],
+    reached_by: &'a mut [u32],
+    queue: &'a mut MonotoneQueue,
+}
+
+impl Frontier<'_> {
+    /// Lowers `fact`'s h_max to `cost`, reached by operator `op`, if that is cheaper.
+    #[inline]
+    fn reach(&mut self, fact: u32, cost: u64, op: u32) {
+        if cost < self.hmax[fact as usize] {
+            self.hmax[fact as usize] = cost;
+            self.reached_by[fact as usize] = op;
+            self.queue.push(cost, fact);
+        }
+    }
+}
+
+/// The costliest of `preconditions` and its h_max, the last (highest id) among equals: the
+/// choice function's rule (on depot p03 the last takes A* from 73,357 expansions with the first
+/// to 12,074; Fast Downward's 7,543).
+#[inline]
+fn costliest(preconditions: &[u32], hmax: &[u64]) -> (u32, u64) {
+    // Every list has a precondition (the initial fact where the task gives none) and any cost
+    // is >= 0, so the first is taken. Selects, not branches: which of three preconditions is
+    // costliest is a coin toss for the branch predictor.
+    let mut best = NONE;
+    let mut best_cost = 0;
+    for &fact in preconditions {
+        let cost = hmax[fact as usize];
+        let take = cost >= best_cost;
+        best = if take { fact } else { best };
+        best_cost = if take { cost } else { best_cost };
+    }
+    (best, best_cost)
+}
+
+/// Makes `fact` the supporter of reached operator `op` (its `scratch`), in `supported` too.
+#[inline]
+fn set_supporter(scratch: &mut OpScratch, supported: &mut SupportLists, op: usize, fact: u32) {
+    let before = scratch.supporter;
+    if before != fact {
+        supported.unlink(op as u32, before);
+        supported.link(op as u32, fact);
+        scratch.supporter = fact;
     }
 }
 

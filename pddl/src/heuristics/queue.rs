@@ -33,6 +33,7 @@ impl MonotoneQueue {
     }
 
     /// Adds `item` with `key`.
+    #[inline]
     pub fn push(&mut self, key: u64, item: u32) {
         if key >= MAX_BUCKET {
             self.overflow.push(Reverse((key, item)));
@@ -52,6 +53,7 @@ impl MonotoneQueue {
     }
 
     /// Removes an item with the smallest key.
+    #[inline]
     pub fn pop(&mut self) -> Option<(u64, u32)> {
         if self.in_buckets > 0 {
             while self.buckets[self.current].is_empty() {
