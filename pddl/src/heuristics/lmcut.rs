@@ -341,7 +341,7 @@ impl LmCut {
 
     /// Marks the facts that reach the goal through zero-cost operators' supporters.
     ///
-    /// A zero-cost operator's supporter here is [`Self::zone_supporter`]'s, which keeps the zone
+    /// A zero-cost operator's supporter here is [`zone_supporter`]'s, which keeps the zone
     /// small; the canonical supporters it replaces are put back once the cut is found, so the
     /// incremental update and the recomputation still agree.
     fn mark_goal_zone(&mut self) {
@@ -352,50 +352,32 @@ impl LmCut {
         self.zone[goal as usize] = Zone::Goal;
         self.stack.clear();
         self.stack.push(goal);
-        while let Some(fact) = self.stack.pop() {
-            for slot in 0..self.relaxed.achievers.get(fact as usize).len() {
-                let op = self.relaxed.achievers.get(fact as usize)[slot] as usize;
-                if self.into_zone[op] != self.round {
-                    self.into_zone[op] = self.round;
+        let relaxed = &self.relaxed;
+        let (ops, zone, stack) = (&mut self.ops[..], &mut self.zone[..], &mut self.stack);
+        let (into_zone, round) = (&mut self.into_zone[..], self.round);
+        while let Some(fact) = stack.pop() {
+            for &op in relaxed.achievers.get(fact as usize) {
+                let op = op as usize;
+                if into_zone[op] != round {
+                    into_zone[op] = round;
                     self.entering.push(op as u32);
                 }
-                if self.ops[op].cost != 0 || self.ops[op].supporter == NONE {
+                let scratch = &ops[op];
+                if scratch.cost != 0 || scratch.supporter == NONE {
                     continue;
                 }
-                let chosen = self.zone_supporter(op);
-                if chosen != self.ops[op].supporter {
-                    self.replaced.push((op as u32, self.ops[op].supporter));
-                    self.set_supporter(op, chosen);
+                let chosen =
+                    zone_supporter(scratch, relaxed.precondition.get(op), &self.hmax, zone);
+                if chosen != scratch.supporter {
+                    self.replaced.push((op as u32, scratch.supporter));
+                    set_supporter(&mut ops[op], &mut self.supported, op, chosen);
                 }
-                if self.zone[chosen as usize] != Zone::Goal {
-                    self.zone[chosen as usize] = Zone::Goal;
-                    self.stack.push(chosen);
+                if zone[chosen as usize] != Zone::Goal {
+                    zone[chosen as usize] = Zone::Goal;
+                    stack.push(chosen);
                 }
             }
         }
-    }
-
-    /// The supporter of zero-cost operator `op` while the goal zone is marked: among its
-    /// costliest preconditions, one already in the zone if there is one (its current supporter
-    /// first), else the canonical one. This is Fast Downward's `goal_zone_detection`; on depot
-    /// p03 it takes A* from 12,074 expansions to 4,038 (Fast Downward's default: 7,543). Its
-    /// `border_detection` (prefer a precondition no zero-cost operator achieves) is left out:
-    /// on elevators p04 it takes Fast Downward from 2,622 expansions to 7,107, and apf, with
-    /// both rules, from 2,873 to 14,855.
-    fn zone_supporter(&self, op: usize) -> u32 {
-        let current = self.ops[op].supporter;
-        let in_zone = |fact: u32| self.zone[fact as usize] == Zone::Goal;
-        if in_zone(current) {
-            return current;
-        }
-        let cost = self.ops[op].supporter_cost;
-        self.relaxed
-            .precondition
-            .get(op)
-            .iter()
-            .copied()
-            .find(|&fact| self.hmax[fact as usize] == cost && in_zone(fact))
-            .unwrap_or(current)
     }
 
     /// Starts a new round of `into_zone` and `proof` marks.
@@ -623,6 +605,28 @@ fn costliest(preconditions: &[u32], hmax: &[u64]) -> (u32, u64) {
         best_cost = if take { cost } else { best_cost };
     }
     (best, best_cost)
+}
+
+/// The supporter of zero-cost operator `op` (its `scratch`, its `preconditions`) while the goal
+/// zone is marked: among its costliest preconditions, one already in the zone if there is one
+/// (its current supporter first), else the canonical one. This is Fast Downward's
+/// `goal_zone_detection`; on depot p03 it takes A* from 12,074 expansions to 4,038 (Fast
+/// Downward's default: 7,543). Its `border_detection` (prefer a precondition no zero-cost
+/// operator achieves) is left out: on elevators p04 it takes Fast Downward from 2,622
+/// expansions to 7,107, and apf, with both rules, from 2,873 to 14,855.
+#[inline]
+fn zone_supporter(scratch: &OpScratch, preconditions: &[u32], hmax: &[u64], zone: &[Zone]) -> u32 {
+    let current = scratch.supporter;
+    let in_zone = |fact: u32| zone[fact as usize] == Zone::Goal;
+    if in_zone(current) {
+        return current;
+    }
+    let cost = scratch.supporter_cost;
+    preconditions
+        .iter()
+        .copied()
+        .find(|&fact| hmax[fact as usize] == cost && in_zone(fact))
+        .unwrap_or(current)
 }
 
 /// Makes `fact` the supporter of reached operator `op` (its `scratch`), in `supported` too.
