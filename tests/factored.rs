@@ -539,3 +539,15 @@ fn generated_scenes_the_assignment_search_once_missed_are_right() {
         assert_eq!(truth, map, "scene {seed}");
     }
 }
+
+/// A tray read where it is not — moved to hold what stands beside it, or left empty far from
+/// its walls, whose pixels are thin enough for the fit to call slivers — is set where its
+/// walls are seen (generator scenes 4035: a box in the tray read beside it; 5021: a block
+/// beside the tray read in it; 5036: a stack of four read standing in a tray 35 cm away).
+#[test]
+fn a_tray_is_found_where_its_walls_are() {
+    for seed in [4035u64, 5021, 5036] {
+        let (truth, map) = estimate_generated(seed);
+        assert_eq!(truth, map, "scene {seed}");
+    }
+}

@@ -20,7 +20,7 @@
 use super::belief::IterationStats;
 use super::deadline::Deadline;
 use super::estimate::{Estimate, GraphPosterior, ObjectEstimate};
-use super::fit::Fit;
+use super::fit::{orphan_pixels, Fit};
 use super::groups::{find_groups, Group};
 use super::hypotheses::{Parent, Structure};
 use super::initialize::ObservedPoints;
@@ -41,6 +41,10 @@ const RESTARTS: usize = 2;
 /// An object the combined estimate shows fewer pixels of than this (at the working
 /// resolution; a 6 cm block's top is about 60) is a first candidate to move to another group.
 pub(super) const IDLE_PIXELS: usize = 16;
+
+/// A group seeing fewer pixels above the table than this may be left empty by an estimate
+/// that explains the image (noise, a sliver of a neighbour's edge).
+const SEEN_PIXELS: usize = 30;
 
 /// Where an assignment puts an object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -206,8 +210,10 @@ impl FactoredBelief {
         let mut evaluations = 0;
         'search: while evaluations < budget && !self.deadline.passed() {
             // An assignment whose combined estimate explains the image needs no search: a
-            // better one could only explain the same pixels.
-            if self.estimate.as_ref().is_some_and(|e| e.fit.good) {
+            // better one could only explain the same pixels. A group left empty that sees
+            // something is the exception: a tray's walls, thin enough for the fit to call
+            // their pixels slivers, are an object missing all the same.
+            if self.estimate.as_ref().is_some_and(|e| e.fit.good) && !self.sees_more() {
                 break;
             }
             for candidate in self.neighbours() {
@@ -231,6 +237,30 @@ impl FactoredBelief {
         self.take_best_explored();
         self.record(start, &mut progress);
         self.estimate.clone().unwrap_or_else(|| self.combine())
+    }
+
+    /// Whether the image shows something the estimate leaves out that its fit does not
+    /// count: a group the assignment leaves empty that sees something above the table, or
+    /// readings no estimated object is near (at least [`SEEN_PIXELS`] either way).
+    fn sees_more(&self) -> bool {
+        let empty_sees = self
+            .members_by_group()
+            .iter()
+            .zip(&self.groups)
+            .any(|(members, group)| members.is_empty() && group.object_pixels >= SEEN_PIXELS);
+        empty_sees
+            || self.estimate.as_ref().is_some_and(|estimate| {
+                let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
+                let rendered = self.model.render_poses(&estimate.structure, &poses);
+                let orphans = orphan_pixels(
+                    &self.observation,
+                    rendered.depth(),
+                    self.model.renderer.background(),
+                    self.model.renderer.camera(),
+                    self.config.likelihood.model_sigma(),
+                );
+                orphans >= SEEN_PIXELS
+            })
     }
 
     /// An object the estimate shows nowhere (wholly hidden) could be hidden in another group as

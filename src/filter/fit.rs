@@ -161,6 +161,56 @@ pub(super) fn residual_pixels(
         .collect()
 }
 
+/// The valid readings at least [`ORPHAN_HEIGHT`] above the table that `rendered` does not
+/// explain where it draws nothing over `background` (the bare table) within
+/// [`ORPHAN_REACH`] pixels: what no object of the estimate is near. The opening the fit
+/// applies keeps a patch, but drops a tray's walls, a pixel or two wide, as slivers; these
+/// are no object's misplaced edge.
+pub(super) fn orphan_pixels(
+    observed: &DepthImage,
+    rendered: &DepthImage,
+    background: &DepthImage,
+    camera: &Camera,
+    model_sigma: f64,
+) -> usize {
+    let (width, height) = (observed.width() as usize, observed.height() as usize);
+    let (bad, _, _) = misfits(observed, rendered, model_sigma);
+    let drawn: Vec<bool> = rendered
+        .data()
+        .iter()
+        .zip(background.data())
+        .map(|(r, b)| (r - b).abs() > 1e-4)
+        .collect();
+    let reach = ORPHAN_REACH as isize;
+    let near_drawn = |u: isize, v: isize| {
+        (-reach..=reach).any(|dv| {
+            (-reach..=reach).any(|du| {
+                let (x, y) = (u + du, v + dv);
+                x >= 0
+                    && y >= 0
+                    && (x as usize) < width
+                    && (y as usize) < height
+                    && drawn[y as usize * width + x as usize]
+            })
+        })
+    };
+    (0..bad.len())
+        .filter(|&index| bad[index] == 1 && !drawn[index])
+        .filter(|&index| {
+            let (u, v) = (index % width, index / width);
+            let z = observed.data()[index] as f64;
+            camera.back_project(u as f64, v as f64, z).z >= ORPHAN_HEIGHT
+                && !near_drawn(u as isize, v as isize)
+        })
+        .count()
+}
+
+/// See [`orphan_pixels`]: metres above the table (five of the Kinect's σ at a metre and a half).
+const ORPHAN_HEIGHT: f64 = 0.015;
+
+/// See [`orphan_pixels`]: pixels.
+const ORPHAN_REACH: usize = 2;
+
 /// The unexplained pixels that survive a morphological opening (3 × 3 erosion, then
 /// dilation back within the unexplained pixels): slivers one or two pixels wide along an
 /// object's edge — a pose a millimetre off — vanish, a missing object's patch stays whole.
@@ -289,5 +339,45 @@ mod tests {
         assert!(!fit.good, "{fit:?}");
         let clean = Fit::new(&rendered, &rendered, &camera, 0.003);
         assert!(clean.good && clean.residual.is_none() && clean.explained == 1.0);
+    }
+
+    #[test]
+    fn thin_walls_no_object_is_near_are_orphans_and_an_edge_is_not() {
+        let camera = Camera::kinect_pr2().downsampled(4);
+        let (w, h) = (camera.intrinsics.width, camera.intrinsics.height);
+        // Along a pixel's ray the height above the table is affine in depth: the depth at
+        // which it reaches `z`.
+        let depth_at = |u: u32, v: u32, z: f64| {
+            let (a, b) = (
+                camera.back_project(u as f64, v as f64, 1.0).z,
+                camera.back_project(u as f64, v as f64, 2.0).z,
+            );
+            let depth = 1.0 + (z - a) / (b - a);
+            // Rays that miss the table see nothing.
+            if b < a && depth > 0.0 && depth < 5.0 {
+                depth as f32
+            } else {
+                0.0
+            }
+        };
+        let table: Vec<f32> = (0..w * h).map(|k| depth_at(k % w, k / w, 0.0)).collect();
+        let table = DepthImage::from_metres(w, h, table).expect("valid");
+        // Readings 3 cm above the table along a line one pixel wide: a tray's wall, as thin
+        // as a sliver.
+        let mut seen = table.data().to_vec();
+        for u in 40..100 {
+            seen[(60 * w + u) as usize] = depth_at(u, 60, 0.03);
+        }
+        let observed = DepthImage::from_metres(w, h, seen).expect("valid");
+        let fit = Fit::new(&observed, &table, &camera, 0.003);
+        assert!(fit.good, "the opening drops a line one pixel wide: {fit:?}");
+        assert_eq!(orphan_pixels(&observed, &table, &table, &camera, 0.003), 60);
+        // An object drawn along the line's side: its misplaced edge, not an orphan.
+        let mut drawn = table.data().to_vec();
+        for u in 30..110 {
+            drawn[(61 * w + u) as usize] = depth_at(u, 61, 0.05);
+        }
+        let drawn = DepthImage::from_metres(w, h, drawn).expect("valid");
+        assert_eq!(orphan_pixels(&observed, &drawn, &table, &camera, 0.003), 0);
     }
 }

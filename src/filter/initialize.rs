@@ -4,6 +4,7 @@
 use super::heights::{smallest_rectangle, HeightMap, Plateau};
 use super::hypotheses::{Parent, Structure};
 use super::model::{Initialization, Model};
+use super::rim::{rim_poses, RimPose};
 use super::Particle;
 use crate::scene::Pose2;
 use crate::sensor::DepthImage;
@@ -13,6 +14,9 @@ use rand::{Rng, RngExt};
 /// Containers at most this tall (metres) are placed from the floor plateaus they show.
 const SHALLOW: f64 = 0.04;
 
+/// Wall-traced poses kept per container geometry ([`super::rim`]).
+const RIM_POSES: usize = 4;
+
 /// Readings above the table plane, in the world frame: what the data-driven start samples.
 #[derive(Clone, Debug)]
 pub struct ObservedPoints {
@@ -21,6 +25,9 @@ pub struct ObservedPoints {
     image: DepthImage,
     /// Low flat regions: where a tray's or a bowl's floor is seen.
     plateaus: Vec<Plateau>,
+    /// Per container geometry of the model (by name), where its walls are seen standing on
+    /// the table, best first.
+    rims: Vec<(String, Vec<RimPose>)>,
 }
 
 impl ObservedPoints {
@@ -29,7 +36,7 @@ impl ObservedPoints {
     /// explain: what the modelled objects must.
     pub fn new(observation: &DepthImage, model: &Model) -> ObservedPoints {
         let camera = model.renderer.camera();
-        let all = ObservedPoints::by_height(
+        let mut all = ObservedPoints::by_height(
             observation
                 .back_project(camera)
                 .into_iter()
@@ -38,6 +45,16 @@ impl ObservedPoints {
             observation.clone(),
             HeightMap::new(observation, camera, &model.table).plateaus(),
         );
+        let mut containers: Vec<&crate::geometry::Geometry> = model
+            .geometries
+            .iter()
+            .filter(|g| g.cavity.is_some())
+            .collect();
+        containers.dedup_by(|a, b| a.name == b.name);
+        all.rims = containers
+            .into_iter()
+            .map(|g| (g.name.clone(), rim_poses(&all.points, g, RIM_POSES)))
+            .collect();
         if model.fixed.is_empty() {
             return all;
         }
@@ -49,6 +66,7 @@ impl ObservedPoints {
                 ..all.clone()
             });
         rest.plateaus = all.plateaus;
+        rest.rims = all.rims;
         rest
     }
 
@@ -62,7 +80,17 @@ impl ObservedPoints {
             points,
             image,
             plateaus,
+            rims: Vec::new(),
         }
+    }
+
+    /// Where a container of geometry `name` standing on the table shows its walls, best
+    /// first (empty for a solid).
+    pub fn rims(&self, name: &str) -> &[RimPose] {
+        self.rims
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(&[], |(_, poses)| poses.as_slice())
     }
 
     /// The readings less than `tolerance` from height `z`.
@@ -166,8 +194,10 @@ impl ObservedPoints {
             })
             .filter(|p| p.z > 0.005 && model.table.overshoot(&p.xy()) == 0.0)
             .collect();
-        (points.len() >= 6)
-            .then(|| ObservedPoints::by_height(points, self.image.clone(), self.plateaus.clone()))
+        (points.len() >= 6).then(|| ObservedPoints {
+            rims: self.rims.clone(),
+            ..ObservedPoints::by_height(points, self.image.clone(), self.plateaus.clone())
+        })
     }
 
     /// How many there are.
@@ -322,6 +352,31 @@ fn sample_pose<R: Rng>(
         // centre the container on one that fits in it, turned as its rectangle is. (A deep
         // one's walls hide the near part of its floor: what is seen of it lies off-centre, and
         // its rim is the better cue.)
+        let rims = points.rims(&model.geometries[i].name);
+        if parent == Parent::Table && !rims.is_empty() && rng.random_bool(0.5) {
+            // Where its walls are seen: the best-supported pose in half these draws.
+            let k = if rng.random_bool(0.5) {
+                0
+            } else {
+                rng.random_range(0..rims.len())
+            };
+            let jitter = |rng: &mut R| rng.random_range(-0.004..0.004);
+            let centre = Point3::new(
+                rims[k].centre.x + jitter(rng),
+                rims[k].centre.y + jitter(rng),
+                frame.translation.vector.z,
+            );
+            let local = frame.inverse_transform_point(&centre);
+            pose.x = local.x;
+            pose.y = local.y;
+            if let Some(period) = period {
+                let parent_yaw = frame.rotation.euler_angles().2;
+                let yaw = rims[k].yaw - parent_yaw + rng.random_range(-0.03..0.03);
+                pose.yaw = (yaw + period / 2.0).rem_euclid(period) - period / 2.0;
+            }
+            model.clamp(i, parent, &mut pose);
+            return pose;
+        }
         let shallow = model.geometries[i].size.z <= SHALLOW;
         if shallow && rng.random_bool(0.5) {
             if let Some(plateau) = points.plateau_within(floor.area.half, rng) {

@@ -36,6 +36,7 @@ pub mod polish;
 pub mod predict;
 pub mod refine;
 pub mod resample;
+pub mod rim;
 pub mod spread;
 
 pub use belief::{Belief, IterationStats};

@@ -170,8 +170,38 @@ impl Search<'_> {
                 (top.log_likelihood > best.log_likelihood).then_some(top)
             })
             .collect();
+        found.extend(self.replace_containers(structure, best));
         found.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
         found.into_iter().next()
+    }
+
+    /// `best` with a container standing on the table moved to where its walls are seen,
+    /// holding what it holds where that stands, polished, when that explains the image
+    /// better (a tray left where it is not, its walls' pixels unexplained, is a thin
+    /// residual that no small step mends).
+    fn replace_containers(&self, structure: &Structure, best: &Particle) -> Option<Particle> {
+        let mut world = Vec::new();
+        self.model.world_poses(structure, &best.poses, &mut world);
+        let mut placed: Vec<Particle> = self
+            .model
+            .placed(structure)
+            .into_iter()
+            .filter(|c| structure.parents[*c] == Parent::Table)
+            .flat_map(|c| self.rim_placements(structure, best, c, &world))
+            .collect();
+        score_particles(self.model, self.likelihood, structure, &mut placed);
+        let mut top = placed
+            .into_iter()
+            .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))
+            .filter(|p| p.log_likelihood.is_finite())?;
+        polish(
+            self.model,
+            self.likelihood,
+            structure,
+            &mut top,
+            self.config.estimate_yaw,
+        );
+        (top.log_likelihood > best.log_likelihood).then_some(top)
     }
 
     /// A short search of `candidate`'s poses from its scored starts ([`Search::starts`]): rounds
@@ -273,7 +303,7 @@ impl Search<'_> {
         former.dedup();
         let rendered = self.model.render_poses(from, &best.poses);
         let unexplained = self.points.unexplained(rendered.depth(), self.model);
-        (0..PARTICLES)
+        let mut starts: Vec<Particle> = (0..PARTICLES)
             .map(|k| {
                 let mut particle = best.clone();
                 if k % 2 == 0 {
@@ -303,6 +333,71 @@ impl Search<'_> {
                     self.redraw(&mut particle, candidate, i, points, rng);
                 }
                 particle
+            })
+            .collect();
+        // A container that gains or loses what it holds is rarely right where it stood: it
+        // was placed to hold what it held. Where its walls are seen it stands instead, in
+        // starts of the third kind, holding what it holds where that stood.
+        let refilled = self.model.placed(candidate).into_iter().filter(|c| {
+            !moved.contains(c)
+                && candidate.parents[*c] == Parent::Table
+                && moved.iter().any(|i| {
+                    let holds = |s: &Structure| s.parents[*i] == Parent::In(*c);
+                    holds(from) != holds(candidate)
+                })
+        });
+        let slots: Vec<usize> = (2..PARTICLES).step_by(4).collect();
+        let placed = refilled
+            .flat_map(|c| self.rim_placements(candidate, &starts[0], c, &target))
+            .take(slots.len())
+            .collect::<Vec<_>>();
+        for (slot, particle) in slots.into_iter().zip(placed) {
+            starts[slot] = particle;
+        }
+        starts
+    }
+
+    /// `particle` (of `structure`) with container `c`, standing on the table, moved to each
+    /// pose where its walls are seen ([`super::rim`]), what it holds kept where `held` says
+    /// it stands in the world (and clamped inside).
+    fn rim_placements(
+        &self,
+        structure: &Structure,
+        particle: &Particle,
+        c: usize,
+        held: &[Option<Isometry3<f64>>],
+    ) -> Vec<Particle> {
+        let mut world = Vec::new();
+        self.model
+            .world_poses(structure, &particle.poses, &mut world);
+        let Some(table) = self.model.support_frame(Parent::Table, &world) else {
+            return Vec::new();
+        };
+        let contents: Vec<usize> = structure
+            .children(c)
+            .filter(|j| structure.parents[*j] == Parent::In(c))
+            .collect();
+        self.points
+            .rims(&self.model.geometries[c].name)
+            .iter()
+            .filter_map(|rim| {
+                let mut moved = particle.clone();
+                let centre = Point3::new(rim.centre.x, rim.centre.y, table.translation.vector.z);
+                let local = table.inverse_transform_point(&centre);
+                let yaw = rim.yaw - table.rotation.euler_angles().2;
+                moved.poses[c] = Pose2::new(local.x, local.y, yaw);
+                self.model
+                    .world_poses(structure, &moved.poses, &mut world);
+                let floor = self.model.support_frame(Parent::In(c), &world)?;
+                for &j in &contents {
+                    let Some(stood) = held[j] else { continue };
+                    let at = floor.inverse_transform_point(&Point3::from(stood.translation.vector));
+                    let turn = stood.rotation.euler_angles().2 - floor.rotation.euler_angles().2;
+                    let mut pose = Pose2::new(at.x, at.y, turn);
+                    self.model.clamp(j, Parent::In(c), &mut pose);
+                    moved.poses[j] = pose;
+                }
+                Some(moved)
             })
             .collect()
     }
