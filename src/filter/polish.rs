@@ -7,7 +7,8 @@
 //! whose cloud has settled: a stack turned over is found, then lost to the graph it should
 //! have replaced. Polishing both best particles — objects on the same support trading places
 //! (two stacks each standing where the other should), then each object in turn stepped along
-//! x, y and (where it has one) yaw, from coarse to fine steps, keeping every step that raises
+//! x, y and (where it has one) yaw, from coarse to fine steps, sweeping again while a step
+//! moved something (up to a few sweeps a step size), keeping every step that raises
 //! the likelihood — costs a few hundred renders and makes the comparison one of optima.
 
 use super::hypotheses::Structure;
@@ -15,8 +16,12 @@ use super::likelihood::Likelihood;
 use super::model::Model;
 use super::Particle;
 
-/// Steps in x and y (metres) and yaw (radians), coarse to fine; one sweep over the objects each.
+/// Steps in x and y (metres) and yaw (radians), coarse to fine.
 const STEPS: [(f64, f64); 4] = [(0.008, 0.08), (0.004, 0.04), (0.002, 0.02), (0.001, 0.01)];
+
+/// Sweeps over the objects at most per step size, while one still moves: a start a few
+/// centimetres or a tenth of a turn off climbs all the way.
+const SWEEPS: usize = 4;
 
 /// Raises `particle`'s likelihood under `structure` by coordinate ascent (see the module's
 /// documentation); its `log_likelihood` is kept current. A particle that is not admissible
@@ -63,23 +68,29 @@ pub fn polish(
         }
     }
     for (step, turn) in STEPS {
-        for &i in &placed {
-            step_object(
-                model,
-                likelihood,
-                structure,
-                particle,
-                i,
-                (step, turn),
-                estimate_yaw,
-            );
+        for _ in 0..SWEEPS {
+            let mut moved = false;
+            for &i in &placed {
+                moved |= step_object(
+                    model,
+                    likelihood,
+                    structure,
+                    particle,
+                    i,
+                    (step, turn),
+                    estimate_yaw,
+                );
+            }
+            if !moved {
+                break;
+            }
         }
     }
     particle.log_likelihood = score(&particle.poses);
 }
 
 /// Object `i`, with what it carries, stepped by ±`step` in x and y and (where it has one)
-/// ±`turn` in yaw, each step that raises the likelihood kept. The other objects do not move, so
+/// ±`turn` in yaw, each step that raises the likelihood kept; whether one did. The other objects do not move, so
 /// they are drawn once, as the base the moving ones are drawn and scored over
 /// ([`crate::render::Renderer::render_over`]): a step costs the moving objects' pixels, not
 /// the scene's.
@@ -91,7 +102,7 @@ fn step_object(
     i: usize,
     (step, turn): (f64, f64),
     estimate_yaw: bool,
-) {
+) -> bool {
     let moving = structure.carried(i);
     let mut world = Vec::new();
     model.world_poses(structure, &particle.poses, &mut world);
@@ -111,6 +122,7 @@ fn step_object(
         likelihood.score_over(&base, base_score, &layer)
     };
     let mut current = score(&world);
+    let start = current;
     let turns = estimate_yaw && model.geometries[i].yaw_period().is_some();
     let moves = [
         (step, 0.0, 0.0),
@@ -136,4 +148,5 @@ fn step_object(
             current = value;
         }
     }
+    current > start
 }
