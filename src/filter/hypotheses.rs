@@ -426,7 +426,8 @@ pub fn flat(objects: &[KnownObject], robots: &[String]) -> Structure {
 
 /// Every structure one move from `structure`: an object (with what rests on it) moved to the
 /// table or onto or into another object, two objects of different geometry swapped (a stack's
-/// order turned over), an optional object added or removed. Only plausible ones, each once.
+/// order turned over), two objects on different supports trading them with what rests on each
+/// ([`exchanged`]), an optional object added or removed. Only plausible ones, each once.
 pub fn neighbours(
     structure: &Structure,
     objects: &[KnownObject],
@@ -470,6 +471,9 @@ pub fn neighbours(
             if objects[a].geometry != objects[b].geometry {
                 offer(swapped(structure, a, b));
             }
+            if let Some(next) = exchanged(structure, a, b) {
+                offer(next);
+            }
         }
     }
     for &i in free.iter().filter(|i| objects[**i].optional) {
@@ -503,6 +507,34 @@ pub(super) fn swapped(structure: &Structure, a: usize, b: usize) -> Structure {
         *parent = swap(*parent);
     }
     next
+}
+
+/// `structure` with objects `a` and `b` trading parents, each with what rests on it: two
+/// stacks of the same height, each standing where the other does (a can in a tray, two blocks
+/// on the table beside it, read the other way round). `None` when they share a parent, one
+/// rests on the other, or either stands on no support.
+pub(super) fn exchanged(structure: &Structure, a: usize, b: usize) -> Option<Structure> {
+    let standing = |p: Parent| matches!(p, Parent::Table | Parent::On(_) | Parent::In(_));
+    let (pa, pb) = (structure.parents[a], structure.parents[b]);
+    if pa == pb || !standing(pa) || !standing(pb) {
+        return None;
+    }
+    let rests_on = |mut x: usize, under: usize| {
+        while let Parent::On(p) | Parent::In(p) = structure.parents[x] {
+            if p == under {
+                return true;
+            }
+            x = p;
+        }
+        false
+    };
+    if rests_on(a, b) || rests_on(b, a) {
+        return None;
+    }
+    let mut next = structure.clone();
+    next.parents[a] = pb;
+    next.parents[b] = pa;
+    Some(next)
 }
 
 /// One MCMC move from `structure`: one of its [`neighbours`], drawn uniformly; `None` when it
@@ -549,6 +581,25 @@ mod tests {
         // or top; both blocks on the colgate: 8 classes.
         assert_eq!(classes.len(), 8);
         assert!(enumerate(&objects, &["pr2".into()], &database, 5).is_none());
+    }
+
+    #[test]
+    fn stacks_trade_supports_with_what_rests_on_them() {
+        // A can in a tray; a block on another beside it.
+        let (tray, can, lower, upper) = (0, 1, 2, 3);
+        let structure = Structure {
+            parents: vec![Parent::Table, Parent::In(tray), Parent::Table, Parent::On(lower)],
+        };
+        let next = exchanged(&structure, can, lower).expect("different supports");
+        assert_eq!(
+            next.parents,
+            [Parent::Table, Parent::Table, Parent::In(tray), Parent::On(lower)]
+        );
+        assert_eq!(exchanged(&next, can, lower), Some(structure.clone()));
+        // One rests on the other, or both on the table: no exchange.
+        assert_eq!(exchanged(&structure, lower, upper), None);
+        assert_eq!(exchanged(&structure, tray, can), None);
+        assert_eq!(exchanged(&structure, tray, lower), None);
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //!
 //! [`hypotheses::neighbours`]: super::hypotheses::neighbours
 
-use super::hypotheses::{swapped, Parent, Structure};
+use super::hypotheses::{exchanged, swapped, Parent, Structure};
 use super::initialize::{redraw_object, ObservedPoints};
 use super::likelihood::Likelihood;
 use super::model::{FilterConfig, Model};
@@ -288,6 +288,8 @@ impl Search<'_> {
                     }
                     column = Some(under);
                 }
+                target.swap(a, b);
+            } else if exchanged(from, a, b).as_ref() == Some(candidate) {
                 target.swap(a, b);
             }
         }
