@@ -14,7 +14,7 @@
 //! one particle), [`refine`] (graph moves from the MAP once settled, at every scene
 //! size). [`Belief`] runs the loop over all objects; [`FactoredBelief`] splits
 //! the image into [`groups`] of objects that can interact ([`heights`] finds the low ones, a
-//! tray's floor), runs a `Belief` per group and
+//! tray's floor; [`rim`] where a container's walls stand), runs a `Belief` per group and
 //! combines them as a product (`docs/filter.md` says when that is exact).
 
 mod belief;
