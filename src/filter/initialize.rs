@@ -45,16 +45,12 @@ impl ObservedPoints {
             observation.clone(),
             HeightMap::new(observation, camera, &model.table).plateaus(),
         );
-        let mut containers: Vec<&crate::geometry::Geometry> = model
-            .geometries
-            .iter()
-            .filter(|g| g.cavity.is_some())
-            .collect();
-        containers.dedup_by(|a, b| a.name == b.name);
-        all.rims = containers
-            .into_iter()
-            .map(|g| (g.name.clone(), rim_poses(&all.points, g, RIM_POSES)))
-            .collect();
+        for geometry in model.geometries.iter().filter(|g| g.cavity.is_some()) {
+            if all.rims.iter().all(|(name, _)| *name != geometry.name) {
+                let poses = rim_poses(&all.points, geometry, RIM_POSES);
+                all.rims.push((geometry.name.clone(), poses));
+            }
+        }
         if model.fixed.is_empty() {
             return all;
         }
@@ -315,6 +311,36 @@ pub fn redraw_object(
     particle.poses[i] = before;
 }
 
+/// A container's pose in its support frame `frame` where its walls are seen: the
+/// best-supported of `rims` in half the draws, any of them in the rest, a few millimetres and
+/// hundredths of a radian apart.
+fn at_rim<R: Rng>(
+    rims: &[RimPose],
+    frame: &Isometry3<f64>,
+    period: Option<f64>,
+    rng: &mut R,
+) -> Pose2 {
+    let k = if rng.random_bool(0.5) {
+        0
+    } else {
+        rng.random_range(0..rims.len())
+    };
+    let jitter = |rng: &mut R| rng.random_range(-0.004..0.004);
+    let centre = Point3::new(
+        rims[k].centre.x + jitter(rng),
+        rims[k].centre.y + jitter(rng),
+        frame.translation.vector.z,
+    );
+    let local = frame.inverse_transform_point(&centre);
+    let mut pose = Pose2::new(local.x, local.y, 0.0);
+    if let Some(period) = period {
+        let parent_yaw = frame.rotation.euler_angles().2;
+        let yaw = rims[k].yaw - parent_yaw + rng.random_range(-0.03..0.03);
+        pose.yaw = (yaw + period / 2.0).rem_euclid(period) - period / 2.0;
+    }
+    pose
+}
+
 #[allow(clippy::too_many_arguments)]
 fn sample_pose<R: Rng>(
     structure: &Structure,
@@ -348,35 +374,16 @@ fn sample_pose<R: Rng>(
     if let (Initialization::DataDriven, Some(frame), Some(floor)) =
         (initialization, frame, model.geometries[i].cavity)
     {
+        let rims = points.rims(&model.geometries[i].name);
+        if parent == Parent::Table && !rims.is_empty() && rng.random_bool(0.5) {
+            let mut pose = at_rim(rims, &frame, period, rng);
+            model.clamp(i, parent, &mut pose);
+            return pose;
+        }
         // A shallow container's floor, seen from above, is a low plateau: half the draws
         // centre the container on one that fits in it, turned as its rectangle is. (A deep
         // one's walls hide the near part of its floor: what is seen of it lies off-centre, and
         // its rim is the better cue.)
-        let rims = points.rims(&model.geometries[i].name);
-        if parent == Parent::Table && !rims.is_empty() && rng.random_bool(0.5) {
-            // Where its walls are seen: the best-supported pose in half these draws.
-            let k = if rng.random_bool(0.5) {
-                0
-            } else {
-                rng.random_range(0..rims.len())
-            };
-            let jitter = |rng: &mut R| rng.random_range(-0.004..0.004);
-            let centre = Point3::new(
-                rims[k].centre.x + jitter(rng),
-                rims[k].centre.y + jitter(rng),
-                frame.translation.vector.z,
-            );
-            let local = frame.inverse_transform_point(&centre);
-            pose.x = local.x;
-            pose.y = local.y;
-            if let Some(period) = period {
-                let parent_yaw = frame.rotation.euler_angles().2;
-                let yaw = rims[k].yaw - parent_yaw + rng.random_range(-0.03..0.03);
-                pose.yaw = (yaw + period / 2.0).rem_euclid(period) - period / 2.0;
-            }
-            model.clamp(i, parent, &mut pose);
-            return pose;
-        }
         let shallow = model.geometries[i].size.z <= SHALLOW;
         if shallow && rng.random_bool(0.5) {
             if let Some(plateau) = points.plateau_within(floor.area.half, rng) {

@@ -11,7 +11,8 @@
 //! its column, an object dropped from a stack lands below where it was), in the others are
 //! drawn afresh from the observed points (where the image shows them), and what they rested on
 //! or in is drawn afresh too in a quarter (a container that held a moved object was placed to
-//! explain it) — and runs a short local search of its own. Neighbours whose best particle
+//! explain it); a container whose contents the move changes also starts where its walls are
+//! seen ([`super::rim`]) — and runs a short local search of its own. Neighbours whose best particle
 //! beats the MAP's best, or comes within a few tempered log-units of it (the image cannot tell
 //! them apart), enter the belief, to be weighed against it by evidence like any graph.
 //!
@@ -338,8 +339,9 @@ impl Search<'_> {
             })
             .collect();
         // A container that gains or loses what it holds is rarely right where it stood: it
-        // was placed to hold what it held. Where its walls are seen it stands instead, in
-        // starts of the third kind, holding what it holds where that stood.
+        // was placed to hold what it held. In every fourth start from the third (kept in place
+        // otherwise) it stands where its walls are seen instead, holding what it holds where
+        // that stood.
         let refilled = self.model.placed(candidate).into_iter().filter(|c| {
             !moved.contains(c)
                 && candidate.parents[*c] == Parent::Table
@@ -388,8 +390,7 @@ impl Search<'_> {
                 let local = table.inverse_transform_point(&centre);
                 let yaw = rim.yaw - table.rotation.euler_angles().2;
                 moved.poses[c] = Pose2::new(local.x, local.y, yaw);
-                self.model
-                    .world_poses(structure, &moved.poses, &mut world);
+                self.model.world_poses(structure, &moved.poses, &mut world);
                 let floor = self.model.support_frame(Parent::In(c), &world)?;
                 for &j in &contents {
                     let Some(stood) = held[j] else { continue };

@@ -147,7 +147,13 @@ fn peaks(
         grid[j1 * width + i1] += sign;
     };
     for q in &turned {
-        stamp(q.x - reach_x, q.y - reach_y, q.x + reach_x, q.y + reach_y, 1);
+        stamp(
+            q.x - reach_x,
+            q.y - reach_y,
+            q.x + reach_x,
+            q.y + reach_y,
+            1,
+        );
         if hole_x > 0.0 && hole_y > 0.0 {
             stamp(q.x - hole_x, q.y - hole_y, q.x + hole_x, q.y + hole_y, -1);
         }
@@ -171,7 +177,10 @@ fn peaks(
     let mut best: Vec<RimPose> = Vec::new();
     for _ in 0..2 {
         let top = (0..grid.len())
-            .filter(|k| best.iter().all(|b| (at(*k) - b.centre).norm() >= SAME_PLACE))
+            .filter(|k| {
+                best.iter()
+                    .all(|b| (at(*k) - b.centre).norm() >= SAME_PLACE)
+            })
             .max_by_key(|k| grid[*k]);
         let Some(k) = top.filter(|k| grid[*k] > 0) else {
             break;
