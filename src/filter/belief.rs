@@ -4,7 +4,9 @@
 use super::deadline::Deadline;
 use super::estimate::{estimate, graph_masses, Estimate};
 use super::fit::Fit;
-use super::hypotheses::{enumerate, flat, neighbours, propose, ClassKey, Parent, Structure};
+use super::hypotheses::{
+    enumerate, flat, neighbours, propose, relabelling, ClassKey, Parent, Structure,
+};
 use super::initialize::{initial_particles, redraw_object, ObservedPoints};
 use super::likelihood::{Likelihood, LikelihoodError};
 use super::local::LOCAL_MIN;
@@ -276,26 +278,34 @@ impl Belief {
         }
     }
 
-    /// A graph's new particles (from a move or a mend) enter the belief: a graph of that
-    /// class under another labelling of identical objects is replaced (the particles' poses
-    /// are for their own labelling), the same graph keeps its likelier rest, a new one joins.
-    fn enter(&mut self, structure: Structure, particles: Vec<Particle>) {
-        let class = structure.class_key(&self.model.objects);
+    /// A graph's new particles (from a move or a mend) enter the belief: the same graph, or
+    /// one of its class under another labelling of identical objects, keeps its likelier rest
+    /// (the newcomers' poses relabelled to the graph's own labelling), a new one joins.
+    fn enter(&mut self, structure: Structure, mut particles: Vec<Particle>) {
+        let objects = &self.model.objects;
+        let class = structure.class_key(objects);
         match self.graphs.iter_mut().find(|g| g.class == class) {
-            // The same class under another labelling of identical objects: the search's
-            // poses are for its labelling, so its structure takes the graph's place.
+            // Another labelling of the same scene: its poses go to the objects they are in
+            // the graph's labelling, so the labels a robot acting on the estimate keeps
+            // track of do not swap because a search happened to find them the other way.
             Some(graph) if graph.structure != structure => {
-                graph.structure = structure;
-                graph.particles = particles;
+                match relabelling(&structure, &graph.structure, objects) {
+                    Some(map) => {
+                        for particle in &mut particles {
+                            let poses = particle.poses.clone();
+                            for (i, pose) in poses.into_iter().enumerate() {
+                                particle.poses[map[i]] = pose;
+                            }
+                        }
+                        merge(&mut graph.particles, particles);
+                    }
+                    None => {
+                        graph.structure = structure;
+                        graph.particles = particles;
+                    }
+                }
             }
-            Some(graph) => {
-                let keep = graph.particles.len().saturating_sub(particles.len());
-                graph
-                    .particles
-                    .sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
-                graph.particles.truncate(keep);
-                graph.particles.extend(particles);
-            }
+            Some(graph) => merge(&mut graph.particles, particles),
             None => self.graphs.push(GraphBelief {
                 structure,
                 class,
@@ -1013,6 +1023,15 @@ fn database_of(model: &Model) -> crate::geometry::GeometryDb {
 }
 
 /// log(mean(exp(x))) without overflow; −∞ for no finite value.
+/// A cloud's likelier particles kept, as many as `newcomers` replace of its least likely,
+/// and the newcomers added.
+fn merge(cloud: &mut Vec<Particle>, newcomers: Vec<Particle>) {
+    let keep = cloud.len().saturating_sub(newcomers.len());
+    cloud.sort_by(|a, b| b.log_likelihood.total_cmp(&a.log_likelihood));
+    cloud.truncate(keep);
+    cloud.extend(newcomers);
+}
+
 fn log_mean_exp(values: impl Iterator<Item = f64>) -> f64 {
     let values: Vec<f64> = values.collect();
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);

@@ -537,6 +537,52 @@ pub(super) fn exchanged(structure: &Structure, a: usize, b: usize) -> Option<Str
     Some(next)
 }
 
+/// The relabelling of identical objects (same geometry, same hand) that makes `from` into
+/// `to`: `map[i]` is the object of `to` that object `i` of `from` is. `None` when the two are
+/// not one scene up to labels.
+pub fn relabelling(
+    from: &Structure,
+    to: &Structure,
+    objects: &[KnownObject],
+) -> Option<Vec<usize>> {
+    // Parents before children, so a parent's image is known when its children are matched.
+    let mut order = from.order();
+    let unplaced: Vec<usize> = (0..objects.len()).filter(|i| !order.contains(i)).collect();
+    order.extend(unplaced);
+    let mut map = vec![usize::MAX; objects.len()];
+    let mut used = vec![false; objects.len()];
+    fn assign(
+        k: usize,
+        order: &[usize],
+        (from, to, objects): (&Structure, &Structure, &[KnownObject]),
+        map: &mut [usize],
+        used: &mut [bool],
+    ) -> bool {
+        let Some(&i) = order.get(k) else {
+            return true;
+        };
+        let image = match from.parents[i] {
+            Parent::On(p) => Parent::On(map[p]),
+            Parent::In(p) => Parent::In(map[p]),
+            other => other,
+        };
+        for j in 0..objects.len() {
+            let alike = objects[j].geometry == objects[i].geometry
+                && objects[j].held_by == objects[i].held_by;
+            if used[j] || !alike || to.parents[j] != image {
+                continue;
+            }
+            (map[i], used[j]) = (j, true);
+            if assign(k + 1, order, (from, to, objects), map, used) {
+                return true;
+            }
+            used[j] = false;
+        }
+        false
+    }
+    assign(0, &order, (from, to, objects), &mut map, &mut used).then_some(map)
+}
+
 /// One MCMC move from `structure`: one of its [`neighbours`], drawn uniformly; `None` when it
 /// has none.
 pub fn propose(
@@ -584,16 +630,53 @@ mod tests {
     }
 
     #[test]
+    fn a_relabelling_of_identical_blocks_maps_one_structure_onto_the_other() {
+        let objects = [
+            known("block1", "block-6cm", false),
+            known("block2", "block-6cm", false),
+            known("colgate", "colgate-box", false),
+        ];
+        // The box on block1, and the same scene with the box on block2.
+        let on_first = Structure {
+            parents: vec![Parent::Table, Parent::Table, Parent::On(0)],
+        };
+        let on_second = Structure {
+            parents: vec![Parent::Table, Parent::Table, Parent::On(1)],
+        };
+        let map = relabelling(&on_first, &on_second, &objects).expect("one scene");
+        assert_eq!(map, [1, 0, 2]);
+        assert_eq!(
+            relabelling(&on_first, &on_first, &objects),
+            Some(vec![0, 1, 2])
+        );
+        // A block on the box is another scene.
+        let block_on_box = Structure {
+            parents: vec![Parent::On(2), Parent::Table, Parent::Table],
+        };
+        assert_eq!(relabelling(&on_first, &block_on_box, &objects), None);
+    }
+
+    #[test]
     fn stacks_trade_supports_with_what_rests_on_them() {
         // A can in a tray; a block on another beside it.
         let (tray, can, lower, upper) = (0, 1, 2, 3);
         let structure = Structure {
-            parents: vec![Parent::Table, Parent::In(tray), Parent::Table, Parent::On(lower)],
+            parents: vec![
+                Parent::Table,
+                Parent::In(tray),
+                Parent::Table,
+                Parent::On(lower),
+            ],
         };
         let next = exchanged(&structure, can, lower).expect("different supports");
         assert_eq!(
             next.parents,
-            [Parent::Table, Parent::Table, Parent::In(tray), Parent::On(lower)]
+            [
+                Parent::Table,
+                Parent::Table,
+                Parent::In(tray),
+                Parent::On(lower)
+            ]
         );
         assert_eq!(exchanged(&next, can, lower), Some(structure.clone()));
         // One rests on the other, or both on the table: no exchange.
