@@ -1,5 +1,6 @@
 //! Incremental LM-cut equals LM-cut recomputed from scratch after every cut on real tasks: the
-//! first 1,000 states (breadth-first) of each benchmark domain's first problem.
+//! first 1,000 states (breadth-first) of each benchmark domain's first problem, and (ignored by
+//! default, `cargo test -p apf-pddl --test lmcut -- --ignored`) of every benchmark instance.
 
 mod common;
 
@@ -16,18 +17,35 @@ fn incremental_lmcut_equals_the_recomputation_on_every_domains_first_problem() {
     let Some(dir) = common::benchmarks_dir() else {
         return;
     };
-    let mut domains = 0;
-    for (domain_path, problem_path) in common::first_problems(&dir, 1) {
+    let domains = check_first_states(&common::first_problems(&dir, 1));
+    assert!(domains >= 10, "only {domains} STRIPS domains checked");
+}
+
+#[test]
+#[ignore = "every benchmark instance: minutes"]
+fn incremental_lmcut_equals_the_recomputation_on_every_instance() {
+    let Some(dir) = common::benchmarks_dir() else {
+        return;
+    };
+    let checked = check_first_states(&common::first_problems(&dir, usize::MAX));
+    assert!(checked >= 300, "only {checked} STRIPS instances checked");
+}
+
+/// Compares the two on the first [`STATES`] states of each problem LM-cut takes; returns how
+/// many it took.
+fn check_first_states(problems: &[(std::path::PathBuf, std::path::PathBuf)]) -> usize {
+    let mut checked = 0;
+    for (domain_path, problem_path) in problems {
         let read = |path: &std::path::Path| std::fs::read_to_string(path).expect("readable");
-        let domain = parse_domain(&read(&domain_path)).expect("parses");
-        let problem = parse_problem(&read(&problem_path)).expect("parses");
+        let domain = parse_domain(&read(domain_path)).expect("parses");
+        let problem = parse_problem(&read(problem_path)).expect("parses");
         let task = apf_pddl::ground::ground(&domain, &problem)
             .expect("grounds")
             .task;
         let Ok(mut lmcut) = LmCut::new(&task) else {
             continue; // conditional effects or axioms
         };
-        domains += 1;
+        checked += 1;
         let mut registry = StateRegistry::new(task.state_words());
         registry.insert(&task.initial_state());
         let successors = Successors::new(&task);
@@ -51,5 +69,5 @@ fn incremental_lmcut_equals_the_recomputation_on_every_domains_first_problem() {
             }
         }
     }
-    assert!(domains >= 10, "only {domains} STRIPS domains checked");
+    checked
 }
