@@ -150,25 +150,14 @@ impl Search<'_> {
             .enumerate()
             .filter_map(|(k, i)| {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (k as u64 + 1));
-                let mut draws: Vec<Particle> = (0..RELOCATIONS)
+                let draws: Vec<Particle> = (0..RELOCATIONS)
                     .map(|_| {
                         let mut particle = best.clone();
                         self.redraw(&mut particle, structure, i, &unexplained, &mut rng);
                         particle
                     })
                     .collect();
-                score_particles(self.model, self.likelihood, structure, &mut draws);
-                let mut top = draws
-                    .into_iter()
-                    .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))?;
-                polish(
-                    self.model,
-                    self.likelihood,
-                    structure,
-                    &mut top,
-                    self.config.estimate_yaw,
-                );
-                (top.log_likelihood > best.log_likelihood).then_some(top)
+                self.better_polished(structure, draws, best)
             })
             .collect();
         found.extend(self.replace_containers(structure, best));
@@ -183,18 +172,27 @@ impl Search<'_> {
     fn replace_containers(&self, structure: &Structure, best: &Particle) -> Option<Particle> {
         let mut world = Vec::new();
         self.model.world_poses(structure, &best.poses, &mut world);
-        let mut placed: Vec<Particle> = self
+        let placed: Vec<Particle> = self
             .model
             .placed(structure)
             .into_iter()
             .filter(|c| structure.parents[*c] == Parent::Table)
             .flat_map(|c| self.rim_placements(structure, best, c, &world))
             .collect();
-        score_particles(self.model, self.likelihood, structure, &mut placed);
-        let mut top = placed
+        self.better_polished(structure, placed, best)
+    }
+
+    /// The likeliest of `draws` (particles of `structure`), polished, when it beats `best`.
+    fn better_polished(
+        &self,
+        structure: &Structure,
+        mut draws: Vec<Particle>,
+        best: &Particle,
+    ) -> Option<Particle> {
+        score_particles(self.model, self.likelihood, structure, &mut draws);
+        let mut top = draws
             .into_iter()
-            .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))
-            .filter(|p| p.log_likelihood.is_finite())?;
+            .max_by(|a, b| a.log_likelihood.total_cmp(&b.log_likelihood))?;
         polish(
             self.model,
             self.likelihood,
