@@ -70,7 +70,7 @@ pub fn rim_poses(points: &[Point3<f64>], geometry: &Geometry, count: usize) -> V
             peaks(&walls, yaw, outer, inner)
         })
         .collect();
-    found.sort_by(|a, b| b.votes.cmp(&a.votes));
+    found.sort_by_key(|pose| std::cmp::Reverse(pose.votes));
     let mut kept: Vec<RimPose> = Vec::new();
     for pose in found {
         let turn = |a: f64, b: f64| {
