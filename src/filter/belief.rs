@@ -1022,7 +1022,6 @@ fn database_of(model: &Model) -> crate::geometry::GeometryDb {
     database
 }
 
-/// log(mean(exp(x))) without overflow; −∞ for no finite value.
 /// A cloud's likelier particles kept, as many as `newcomers` replace of its least likely,
 /// and the newcomers added.
 fn merge(cloud: &mut Vec<Particle>, newcomers: Vec<Particle>) {
@@ -1032,6 +1031,7 @@ fn merge(cloud: &mut Vec<Particle>, newcomers: Vec<Particle>) {
     cloud.extend(newcomers);
 }
 
+/// log(mean(exp(x))) without overflow; −∞ for no finite value.
 fn log_mean_exp(values: impl Iterator<Item = f64>) -> f64 {
     let values: Vec<f64> = values.collect();
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
