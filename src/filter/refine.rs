@@ -387,6 +387,8 @@ impl Search<'_> {
                 let centre = Point3::new(rim.centre.x, rim.centre.y, table.translation.vector.z);
                 let local = table.inverse_transform_point(&centre);
                 let yaw = rim.yaw - table.rotation.euler_angles().2;
+                // Not clamped onto the table: a tray may overhang its edge, and its walls
+                // say where it stands better than the table's outline does.
                 moved.poses[c] = Pose2::new(local.x, local.y, yaw);
                 self.model.world_poses(structure, &moved.poses, &mut world);
                 let floor = self.model.support_frame(Parent::In(c), &world)?;
