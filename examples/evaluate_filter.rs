@@ -7,8 +7,10 @@
 //! ```text
 //! cargo run --release --example evaluate_filter -- [--scenes N] [--min K] [--max K]
 //!     [--paper-seeds S] [--out DIR] [--tables-from TRIALS.jsonl]
-//!     [--camera-pose X,Y,Z,QX,QY,QZ,QW] [--table auto|bundled]
+//!     [--camera-pose X,Y,Z,QX,QY,QZ,QW] [--table auto|bundled] [--first-seed F]
 //! ```
+//! `--first-seed` starts each object count's scenes at seed n·1000 + F (default 0): F = 50 with
+//! `--scenes 50` draws scenes no earlier run was tuned on.
 //! `--camera-pose` renders (and estimates) from another pose of the bundled Kinect, in the
 //! table frame; `--table auto` fits the table to each observation instead of giving it, as
 //! `apf estimate --table auto --camera-pose` does.
@@ -32,6 +34,7 @@ use std::path::PathBuf;
 
 struct Options {
     scenes: u64,
+    first_seed: u64,
     min: usize,
     max: usize,
     paper_seeds: u64,
@@ -44,6 +47,7 @@ struct Options {
 fn options() -> Options {
     let mut options = Options {
         scenes: 50,
+        first_seed: 0,
         min: 3,
         max: 10,
         paper_seeds: 20,
@@ -62,6 +66,7 @@ fn options() -> Options {
         };
         match pair[0].as_str() {
             "--scenes" => options.scenes = number(),
+            "--first-seed" => options.first_seed = number(),
             "--min" => options.min = number() as usize,
             "--max" => options.max = number() as usize,
             "--paper-seeds" => options.paper_seeds = number(),
@@ -141,7 +146,7 @@ fn run_all(options: &Options) -> Vec<(String, Trial)> {
             objects: count,
             ..ClutterScene::default()
         };
-        for seed in 0..options.scenes {
+        for seed in options.first_seed..options.first_seed + options.scenes {
             let scene_seed = 1000 * count as u64 + seed;
             let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(scene_seed);
             let truth = generator.draw(&database, &camera, &mut rng);
