@@ -210,8 +210,8 @@ impl FactoredBelief {
         let mut evaluations = 0;
         'search: while evaluations < budget && !self.deadline.passed() {
             // An assignment whose combined estimate explains the image needs no search: a
-            // better one could only explain the same pixels. A group left empty that sees
-            // something is the exception: a tray's walls, thin enough for the fit to call
+            // better one could only explain the same pixels. What the fit does not count is
+            // the exception (`sees_more`): a tray's walls, thin enough for the fit to call
             // their pixels slivers, are an object missing all the same.
             if self.estimate.as_ref().is_some_and(|e| e.fit.good) && !self.sees_more() {
                 break;

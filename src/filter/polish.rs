@@ -90,10 +90,10 @@ pub fn polish(
 }
 
 /// Object `i`, with what it carries, stepped by ±`step` in x and y and (where it has one)
-/// ±`turn` in yaw, each step that raises the likelihood kept; whether one did. The other objects do not move, so
-/// they are drawn once, as the base the moving ones are drawn and scored over
-/// ([`crate::render::Renderer::render_over`]): a step costs the moving objects' pixels, not
-/// the scene's.
+/// ±`turn` in yaw, each step that raises the likelihood kept; whether one did. The other
+/// objects do not move, so they are drawn once, as the base the moving ones are drawn and
+/// scored over ([`crate::render::Renderer::render_over`]): a step costs the moving objects'
+/// pixels, not the scene's.
 fn step_object(
     model: &Model,
     likelihood: &Likelihood,
