@@ -551,3 +551,26 @@ fn a_tray_is_found_where_its_walls_are() {
         assert_eq!(truth, map, "scene {seed}");
     }
 }
+
+/// A tray holding a block and a can, in a group of its own away from a cereal box (generator
+/// scene 5064): the tray once started with the cereal box, by volume, and hid half behind it
+/// while the block and the can stood on the table; an estimate that explained the image
+/// stopped the search. It starts in the group its walls are seen in, and the estimate is right.
+#[test]
+fn a_tray_starts_in_the_group_its_walls_are_seen_in() {
+    let seed = 5064;
+    let truth = generated(seed, 5);
+    let (model, config, observation) = setup(&truth, seed);
+    let index = |name: &str| {
+        model
+            .objects
+            .iter()
+            .position(|o| o.name == name)
+            .expect("object")
+    };
+    let (tray, cereal) = (index("tray1"), index("cereal1"));
+    let belief = FactoredBelief::new(model, config, observation).expect("belief");
+    assert_ne!(belief.assignment()[tray], belief.assignment()[cereal]);
+    let (truth, map) = estimate_generated(seed);
+    assert_eq!(truth, map);
+}

@@ -28,8 +28,11 @@ use super::likelihood::{Likelihood, LikelihoodError};
 use super::model::{FilterConfig, Model};
 use super::plausible::HeightBounds;
 use super::resample::normalized;
+use super::rim::RimPose;
 use super::Belief;
+use crate::geometry::Geometry;
 use crate::sensor::DepthImage;
+use nalgebra::Point3;
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
@@ -131,7 +134,9 @@ impl FactoredBelief {
                 HeightBounds::of(&model, &ObservedPoints::new(&seen, &model))
             })
             .collect();
-        let assignment = initial_assignment(&model, &groups, &bounds);
+        let seen = ObservedPoints::new(whole.observation(), &model);
+        let at_rims = rim_groups(&model, &groups, &seen);
+        let assignment = initial_assignment(&model, &groups, &bounds, &at_rims);
         Ok(FactoredBelief {
             bounds,
             model,
@@ -908,21 +913,30 @@ fn object_volume(model: &Model, i: usize) -> f64 {
     }
 }
 
-/// The first assignment: held objects in the hand; the rest, largest first, each to the group
+/// The first assignment: held objects in the hand; containers whose walls the image shows
+/// ([`rim_groups`]) in the group they are seen in; the rest, largest first, each to the group
 /// whose observed volume is least explained so far among those seen as high as the object
 /// stands (any group where none is).
 fn initial_assignment(
     model: &Model,
     groups: &[Group],
     bounds: &[Option<HeightBounds>],
+    at_rims: &[Option<usize>],
 ) -> Vec<Slot> {
     let n = model.objects.len();
     let mut assignment = vec![Slot::Held; n];
-    let mut order: Vec<usize> = (0..n)
-        .filter(|i| model.objects[*i].held_by.is_none())
-        .collect();
-    order.sort_by(|a, b| object_volume(model, *b).total_cmp(&object_volume(model, *a)));
     let mut deficit: Vec<f64> = groups.iter().map(|g| g.volume).collect();
+    let mut order: Vec<usize> = Vec::new();
+    for i in (0..n).filter(|i| model.objects[*i].held_by.is_none()) {
+        match at_rims[i] {
+            Some(g) => {
+                assignment[i] = Slot::Group(g);
+                deficit[g] -= object_volume(model, i);
+            }
+            None => order.push(i),
+        }
+    }
+    order.sort_by(|a, b| object_volume(model, *b).total_cmp(&object_volume(model, *a)));
     for i in order {
         let height = model.geometries[i].size.z;
         let fits = |g: usize| bounds[g].is_none_or(|b| b.below(height));
@@ -937,6 +951,79 @@ fn initial_assignment(
         deficit[g] -= object_volume(model, i);
     }
     assignment
+}
+
+/// Per object, the group a container of its geometry is seen standing in: the image's rims of
+/// that geometry ([`ObservedPoints::rims`], most votes first, each footprint once) go to its
+/// free objects in turn, each to the group its walls fall in ([`group_at_rim`]). A tray's
+/// walls are too thin for the volume the first assignment otherwise goes by, so without this
+/// it may start in a group it can hide in, and an estimate that explains the image stops the
+/// search before it is moved.
+fn rim_groups(model: &Model, groups: &[Group], seen: &ObservedPoints) -> Vec<Option<usize>> {
+    let mut at = vec![None; model.objects.len()];
+    let mut done: Vec<&str> = Vec::new();
+    for (i, geometry) in model.geometries.iter().enumerate() {
+        if geometry.cavity.is_none() || done.contains(&geometry.name.as_str()) {
+            continue;
+        }
+        done.push(&geometry.name);
+        let free = (i..model.objects.len())
+            .filter(|j| model.geometries[*j].name == geometry.name)
+            .filter(|j| model.objects[*j].held_by.is_none());
+        let mut used: Vec<&RimPose> = Vec::new();
+        let apart = 0.5 * geometry.size.x.min(geometry.size.y);
+        let rims = seen.rims(&geometry.name).iter().filter(|rim| {
+            let fresh = used.iter().all(|u| (u.centre - rim.centre).norm() > apart);
+            if fresh {
+                used.push(rim);
+            }
+            fresh
+        });
+        for (j, rim) in free.zip(rims) {
+            at[j] = group_at_rim(model, groups, geometry, rim);
+        }
+    }
+    at
+}
+
+/// The group whose pixels hold most of a container's walls standing at `rim` (points around
+/// its footprint at half its height, projected), if it holds at least a quarter of them.
+fn group_at_rim(
+    model: &Model,
+    groups: &[Group],
+    geometry: &Geometry,
+    rim: &RimPose,
+) -> Option<usize> {
+    const SAMPLES: usize = 16;
+    let camera = model.renderer.camera();
+    let (width, height) = (camera.intrinsics.width, camera.intrinsics.height);
+    let (c, s) = (rim.yaw.cos(), rim.yaw.sin());
+    let mut hits = vec![0usize; groups.len()];
+    for k in 0..SAMPLES {
+        let angle = k as f64 / SAMPLES as f64 * std::f64::consts::TAU;
+        let x = 0.5 * geometry.size.x * angle.cos();
+        let y = 0.5 * geometry.size.y * angle.sin();
+        let wall = Point3::new(
+            rim.centre.x + c * x - s * y,
+            rim.centre.y + s * x + c * y,
+            0.5 * geometry.size.z,
+        );
+        let Some((u, v, _)) = camera.project(&wall) else {
+            continue;
+        };
+        if u < 0.0 || v < 0.0 || u >= width as f64 || v >= height as f64 {
+            continue;
+        }
+        let pixel = v as usize * width as usize + u as usize;
+        for (g, group) in groups.iter().enumerate() {
+            hits[g] += usize::from(group.mask[pixel]);
+        }
+    }
+    hits.iter()
+        .enumerate()
+        .max_by_key(|(_, h)| **h)
+        .filter(|(_, h)| **h >= SAMPLES / 4)
+        .map(|(g, _)| g)
 }
 
 fn log_sum_exp(values: &[f64]) -> f64 {
