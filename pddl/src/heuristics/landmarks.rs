@@ -64,6 +64,11 @@ pub struct LandmarkGraph {
     pub children: Vec<Vec<u32>>,
     /// For each landmark, the operators that add one of its facts.
     pub achievers: Vec<Vec<OperatorId>>,
+    /// For each landmark, its *first achievers*: the achievers applicable in the relaxed
+    /// exploration from the initial state that never makes the landmark true. Whichever plan
+    /// first makes a landmark true does so with one of them. All achievers for a landmark true
+    /// initially; none for one the relaxation cannot reach.
+    pub first_achievers: Vec<Vec<OperatorId>>,
     /// For each landmark, the fact landmarks ordered reasonably before it (see the
     /// [module](self)); they may close cycles.
     pub reasonable: Vec<Vec<u32>>,
@@ -157,9 +162,117 @@ impl Relaxed {
     }
 }
 
+impl Relaxed {
+    /// The h^1 landmarks of the goal (Keyder, Richter & Helmert 2010, `m` = 1): the facts on
+    /// every relaxed path to a goal fact. A fact true initially is its own only landmark; for
+    /// any other fact p, its landmarks are p and those every relaxed achiever of p needs
+    /// (the union of its preconditions' landmarks), intersected over p's achievers until
+    /// nothing changes. Empty when a goal is relaxed unreachable.
+    fn h1_landmarks(&self, task: &Task, initial: &[u64]) -> Vec<FactId> {
+        let facts = task.facts.len();
+        let words = facts.div_ceil(64).max(1);
+        // Per fact, its landmark set; meaningful once `reached`.
+        let mut label = vec![0u64; facts * words];
+        let mut reached = vec![false; facts];
+        let mut unsatisfied: Vec<u32> = (0..self.precondition.len())
+            .map(|op| self.precondition.get(op).len() as u32)
+            .collect();
+        let mut pending: Vec<u32> = Vec::new();
+        let mut queued = vec![false; self.precondition.len()];
+        let enqueue = |op: u32, pending: &mut Vec<u32>, queued: &mut [bool]| {
+            if !queued[op as usize] {
+                queued[op as usize] = true;
+                pending.push(op);
+            }
+        };
+        let mut newly = Vec::new();
+        for_each_true(initial, facts, |fact| newly.push(fact));
+        for &fact in &newly {
+            reached[fact as usize] = true;
+            label[fact as usize * words + fact as usize / 64] |= 1 << (fact % 64);
+            for &op in self.precondition_of.get(fact as usize) {
+                unsatisfied[op as usize] -= 1;
+            }
+        }
+        let mut changed = newly;
+        for (op, &count) in unsatisfied.iter().enumerate() {
+            if count == 0 {
+                enqueue(op as u32, &mut pending, &mut queued);
+            }
+        }
+        let (mut union, mut offer) = (vec![0u64; words], vec![0u64; words]);
+        loop {
+            for fact in changed.drain(..) {
+                for &op in self.precondition_of.get(fact as usize) {
+                    if unsatisfied[op as usize] == 0 {
+                        enqueue(op, &mut pending, &mut queued);
+                    }
+                }
+            }
+            let Some(op) = pending.pop() else { break };
+            queued[op as usize] = false;
+            union.fill(0);
+            for &q in self.precondition.get(op as usize) {
+                let row = &label[q as usize * words..(q as usize + 1) * words];
+                union.iter_mut().zip(row).for_each(|(u, l)| *u |= l);
+            }
+            for &p in self.add.get(op as usize) {
+                if crate::task::holds(initial, FactId(p)) {
+                    continue;
+                }
+                offer.copy_from_slice(&union);
+                offer[p as usize / 64] |= 1 << (p % 64);
+                let row = &mut label[p as usize * words..(p as usize + 1) * words];
+                if !reached[p as usize] {
+                    reached[p as usize] = true;
+                    row.copy_from_slice(&offer);
+                    for &next in self.precondition_of.get(p as usize) {
+                        unsatisfied[next as usize] -= 1;
+                        if unsatisfied[next as usize] == 0 {
+                            enqueue(next, &mut pending, &mut queued);
+                        }
+                    }
+                } else {
+                    let before: u32 = row.iter().map(|w| w.count_ones()).sum();
+                    row.iter_mut().zip(&offer).for_each(|(l, o)| *l &= o);
+                    let after: u32 = row.iter().map(|w| w.count_ones()).sum();
+                    if after == before {
+                        continue;
+                    }
+                }
+                changed.push(p);
+            }
+        }
+        if task.goal.iter().any(|g| !reached[g.index()]) {
+            return Vec::new();
+        }
+        union.fill(0);
+        for goal in &task.goal {
+            let row = &label[goal.index() * words..(goal.index() + 1) * words];
+            union.iter_mut().zip(row).for_each(|(u, l)| *u |= l);
+        }
+        let mut landmarks = Vec::new();
+        for_each_true(&union, facts, |fact| landmarks.push(FactId(fact)));
+        landmarks
+    }
+}
+
 impl LandmarkGraph {
     /// The RHW landmarks of `task` (see the [module](self)).
     pub fn rhw(task: &Task) -> Self {
+        Self::generate(task, false)
+    }
+
+    /// The RHW landmarks of `task` with its h^1 landmarks ([`h1_landmarks`]) merged in, as
+    /// Fast Downward's admissible configurations take `lm_merged([lm_rhw(), lm_hm(m=1)])`:
+    /// the h^1 landmarks join the goals as fact landmarks RHW back-chains from, so they get
+    /// first achievers and greedy-necessary parents like the rest, and no disjunctive
+    /// landmark contains them.
+    pub fn rhw_h1(task: &Task) -> Self {
+        Self::generate(task, true)
+    }
+
+    fn generate(task: &Task, h1: bool) -> Self {
         let relaxed = Relaxed::new(task);
         let facts = task.facts.len();
         let initial = task.initial_state();
@@ -179,10 +292,19 @@ impl LandmarkGraph {
             graph.add(&mut index, vec![goal], true);
             simple[goal.index()] = true;
         }
+        if h1 {
+            for fact in relaxed.h1_landmarks(task, &initial) {
+                graph.add(&mut index, vec![fact], false);
+                simple[fact.index()] = true;
+            }
+        }
         let mut next = 0;
+        // First achievers of the landmarks not true initially, by landmark.
+        let mut first_achievers: Vec<Option<Vec<OperatorId>>> = Vec::new();
         while next < graph.landmarks.len() {
             let landmark = next as u32;
             next += 1;
+            first_achievers.resize(graph.landmarks.len(), None);
             let members = graph.landmarks[landmark as usize].facts.clone();
             if members.iter().any(|&f| crate::task::holds(&initial, f)) {
                 continue;
@@ -203,6 +325,12 @@ impl LandmarkGraph {
                 .collect();
             first.sort_unstable();
             first.dedup();
+            let mut operators: Vec<OperatorId> = first
+                .iter()
+                .filter_map(|&op| relaxed.origin[op as usize])
+                .collect();
+            operators.dedup();
+            first_achievers[landmark as usize] = Some(operators);
             if first.is_empty() {
                 continue; // relaxed unreachable: the task is unsolvable
             }
@@ -272,6 +400,12 @@ impl LandmarkGraph {
                 ops.dedup();
                 ops
             })
+            .collect();
+        first_achievers.resize(graph.landmarks.len(), None);
+        graph.first_achievers = first_achievers
+            .into_iter()
+            .zip(&graph.achievers)
+            .map(|(first, all)| first.unwrap_or_else(|| all.clone()))
             .collect();
         graph
     }
