@@ -9,6 +9,7 @@
 //! | [`ff`] | cost of a relaxed plan from `hadd`'s best supporters, with preferred operators (Hoffmann & Nebel) | no |
 //! | [`lmcut`] | landmark cut (Helmert & Domshlak 2009) | yes |
 //! | [`lmcount`] | landmarks ([`landmarks`], RHW) not yet reached or needed again, with preferred operators (LAMA) | no |
+//! | [`lmcp`] | landmarks (RHW and h^1), operator costs partitioned among their achievers, uniformly or optimally by LP (Karpas & Domshlak) | yes |
 //!
 //! The relaxation ignores deletes and negative conditions. Conditional effects enter the
 //! relaxation as one unary operator per effect with the effect's condition added to the
@@ -26,7 +27,9 @@ pub mod hmax;
 pub mod landmarks;
 mod lists;
 pub mod lmcount;
+pub mod lmcp;
 pub mod lmcut;
+mod lmstatus;
 mod queue;
 mod relaxed;
 
@@ -88,6 +91,10 @@ named_kinds! {
         LmCut => "lmcut", "landmark cut (admissible)";
         /// [`lmcount`]
         LmCount => "lmcount", "landmarks (RHW) still to reach, with preferred operators";
+        /// [`lmcp`], [`lmcp::Partitioning::Uniform`]
+        LmUniform => "lmcp-uniform", "landmarks (RHW and h^1) with operator costs split evenly (admissible)";
+        /// [`lmcp`], [`lmcp::Partitioning::Optimal`]
+        LmOptimal => "lmcp-optimal", "landmarks (RHW and h^1) with operator costs split optimally by LP (admissible)";
     }
 }
 
@@ -102,6 +109,14 @@ impl HeuristicKind {
             HeuristicKind::Ff => Box::new(ff::Ff::new(task)),
             HeuristicKind::LmCut => Box::new(lmcut::LmCut::new(task)?),
             HeuristicKind::LmCount => Box::new(lmcount::LmCount::new(task, true)),
+            HeuristicKind::LmUniform => Box::new(lmcp::LmCostPartitioning::new(
+                task,
+                lmcp::Partitioning::Uniform,
+            )),
+            HeuristicKind::LmOptimal => Box::new(lmcp::LmCostPartitioning::new(
+                task,
+                lmcp::Partitioning::Optimal,
+            )),
         })
     }
 }
