@@ -21,6 +21,11 @@ One run at a time. Configurations (FD's and pyperplan's names):
   pp-gbf-hff        PYTHONHASHSEED=0 pyperplan -s gbf -H hff
   apf-lama-first    apf plan --alias lama-first
   fd-lama-first     fast-downward.py --alias lama-first
+  apf-astar-lmcp-uniform  apf plan --search astar --heuristic lmcp-uniform
+  apf-astar-lmcp-optimal  apf plan --search astar --heuristic lmcp-optimal
+  fd-astar-lmcp-uniform   fast-downward.py --search "astar(landmark_cost_partitioning(lm_merged([lm_rhw(), lm_hm(m=1)])))"
+  fd-astar-lmcp-uniform-rhw  fast-downward.py --search "astar(landmark_cost_partitioning(lm_rhw()))"
+  (FD's optimal cost partitioning needs CPLEX or SoPlex, which the up-fast-downward build lacks.)
 Each record: solved, plan cost, expansions, evaluations and search seconds (as the planner reports
 them, for evaluations per second), CPU seconds (user + system of the child, translator included for
 FD), wall seconds; for apf, whether `apf validate` accepts the plan. The time limit is
@@ -55,7 +60,9 @@ def command(config, domain, problem, limit, work):
     if config.startswith("apf-"):
         search = {"apf-astar-lmcut": ["--search", "astar"],
                   "apf-lazy-ff": ["--search", "lazy-gbfs", "--heuristic", "ff"],
-                  "apf-lama-first": ["--alias", "lama-first"]}[config]
+                  "apf-lama-first": ["--alias", "lama-first"],
+                  "apf-astar-lmcp-uniform": ["--search", "astar", "--heuristic", "lmcp-uniform"],
+                  "apf-astar-lmcp-optimal": ["--search", "astar", "--heuristic", "lmcp-optimal"]}[config]
         return [APF, "plan", domain, problem, "--time-limit", str(limit), "--clock", "cpu",
                 "--plan-file", os.path.join(work, "plan")] + search, {}
     if config.startswith("fd-"):
@@ -63,6 +70,9 @@ def command(config, domain, problem, limit, work):
             "fd-astar-lmcut": ["--search", "astar(lmcut())"],
             "fd-lazy-ff": ["--evaluator", "h=ff()", "--search", "lazy_greedy([h], preferred=[h])"],
             "fd-lama-first": ["--alias", "lama-first"],
+            "fd-astar-lmcp-uniform": [
+                "--search", "astar(landmark_cost_partitioning(lm_merged([lm_rhw(), lm_hm(m=1)])))"],
+            "fd-astar-lmcp-uniform-rhw": ["--search", "astar(landmark_cost_partitioning(lm_rhw()))"],
         }[config]
         # The driver's options come before the files, the search's after them.
         alias = search[:2] if search[0] == "--alias" else []
@@ -187,6 +197,9 @@ def summarize(path):
         by_task[r["problem"]][r["config"]] = r
     for a, b in [("apf-astar-lmcut", "fd-astar-lmcut"), ("apf-lazy-ff", "fd-lazy-ff"),
                  ("apf-lama-first", "fd-lama-first"),
+                 ("apf-astar-lmcp-uniform", "fd-astar-lmcp-uniform"),
+                 ("apf-astar-lmcp-uniform", "fd-astar-lmcp-uniform-rhw"),
+                 ("apf-astar-lmcp-optimal", "fd-astar-lmcp-uniform"),
                  ("apf-astar-lmcut", "pp-astar-lmcut"), ("apf-lazy-ff", "pp-gbf-hff")]:
         both = [t for t in by_task.values() if a in t and b in t and t[a]["solved"] and t[b]["solved"]]
         if not both:
