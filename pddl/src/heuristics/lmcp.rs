@@ -23,6 +23,9 @@
 //!   `microlp` (pure Rust); each `x_L` is bounded by its cheapest achiever's cost, so only
 //!   operators achieving two or more future landmarks make rows. Never below the uniform value.
 //!
+//! Either partition's value depends only on which landmarks are future and which of those past,
+//! so it is kept by that key, which many states of a search share.
+//!
 //! h is the partition's sum rounded up after taking off 0.01 (Fast Downward's epsilon), so
 //! floating-point error cannot lift it past an integer h*. Without path information
 //! ([`Heuristic::evaluate`]) the initial state gets its own sets, and any other state only the
@@ -51,9 +54,13 @@ use super::lmstatus::{bit, LandmarkStatus};
 use super::Heuristic;
 use crate::task::{Operator, OperatorId, State, StateId, Task};
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
+use rustc_hash::FxHashMap;
 
 /// Fast Downward's tolerance when it rounds a cost partition's sum up.
 const EPSILON: f64 = 0.01;
+
+/// Partition values kept before the table starts afresh (each a few hundred bytes).
+const MAX_SOLVED: usize = 1 << 18;
 
 /// How operator costs are split among landmarks (see the [module](self)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,6 +96,10 @@ struct Scratch {
     touched: Vec<u32>,
     /// Per operator, the LP columns of the landmarks it achieves.
     rows: Vec<Vec<usize>>,
+    /// The relevant landmarks as a key: each landmark's id, doubled, plus 1 when past.
+    key: Vec<u32>,
+    /// Partition values by key.
+    solved: FxHashMap<Box<[u32]>, f64>,
 }
 
 impl<'t> LmCostPartitioning<'t> {
@@ -159,10 +170,28 @@ fn value(
         }
         scratch.relevant.push((landmark as u32, past));
     }
-    let uniform = uniform(graph, operators, scratch);
-    let h = match partitioning {
-        Partitioning::Uniform => uniform,
-        Partitioning::Optimal => optimal(graph, operators, scratch).unwrap_or(uniform),
+    // The partition depends on nothing but which landmarks are future and past.
+    scratch.key.clear();
+    let entries = scratch.relevant.iter();
+    scratch
+        .key
+        .extend(entries.map(|&(l, past)| l << 1 | past as u32));
+    let h = match scratch.solved.get(scratch.key.as_slice()) {
+        Some(&h) => h,
+        None => {
+            let h = match partitioning {
+                Partitioning::Uniform => uniform(graph, operators, scratch),
+                Partitioning::Optimal => match optimal(graph, operators, scratch) {
+                    Some(h) => h,
+                    None => uniform(graph, operators, scratch),
+                },
+            };
+            if scratch.solved.len() >= MAX_SOLVED {
+                scratch.solved.clear();
+            }
+            scratch.solved.insert(scratch.key.as_slice().into(), h);
+            h
+        }
     };
     Some((h - EPSILON).ceil().max(0.0) as u64)
 }
