@@ -73,14 +73,19 @@ pub enum Partitioning {
 
 /// See the [module](self).
 pub struct LmCostPartitioning<'t> {
-    task: &'t Task,
-    graph: LandmarkGraph,
+    landmarks: Landmarks<'t>,
     status: LandmarkStatus,
-    partitioning: Partitioning,
     initial: State,
+    scratch: Scratch,
+}
+
+/// What a partition is computed from.
+struct Landmarks<'t> {
+    graph: LandmarkGraph,
     /// Landmarks with a derived fact: an axiom achieves them for free.
     free: Vec<bool>,
-    scratch: Scratch,
+    operators: &'t [Operator],
+    partitioning: Partitioning,
 }
 
 /// Per-evaluation space, kept between evaluations.
@@ -122,12 +127,14 @@ impl<'t> LmCostPartitioning<'t> {
             .collect();
         let operators = task.operators.len();
         LmCostPartitioning {
-            task,
             status: LandmarkStatus::new(&graph, false),
-            graph,
-            partitioning,
+            landmarks: Landmarks {
+                graph,
+                free,
+                operators: &task.operators,
+                partitioning,
+            },
             initial: task.initial_state(),
-            free,
             scratch: Scratch {
                 achieved: vec![0; operators],
                 action: vec![false; operators],
@@ -139,7 +146,7 @@ impl<'t> LmCostPartitioning<'t> {
 
     /// The landmarks it partitions costs among.
     pub fn graph(&self) -> &LandmarkGraph {
-        &self.graph
+        &self.landmarks.graph
     }
 
     /// The operators to partition `landmark`'s cost over: its first achievers unless `past`.
@@ -154,11 +161,16 @@ impl<'t> LmCostPartitioning<'t> {
 
 /// h for a state with landmark sets `(past, future)`; `None` for a dead end.
 fn value(
-    heuristic: (&LandmarkGraph, &[bool], &[Operator], Partitioning),
+    landmarks: &Landmarks<'_>,
     scratch: &mut Scratch,
     (past, future): (&[u64], &[u64]),
 ) -> Option<u64> {
-    let (graph, free, operators, partitioning) = heuristic;
+    let Landmarks {
+        graph,
+        free,
+        operators,
+        partitioning,
+    } = landmarks;
     scratch.relevant.clear();
     for (landmark, &free) in free.iter().enumerate() {
         if free || !bit(future, landmark) {
@@ -289,34 +301,23 @@ fn optimal(graph: &LandmarkGraph, operators: &[Operator], scratch: &mut Scratch)
 impl Heuristic for LmCostPartitioning<'_> {
     fn evaluate(&mut self, state: &[u64]) -> Option<u64> {
         let sets = if state == self.initial.as_slice() {
-            self.status.as_initial(&self.graph, state)
+            self.status.as_initial(&self.landmarks.graph, state)
         } else {
-            self.status.on_any_path(&self.graph, state)
+            self.status.on_any_path(&self.landmarks.graph, state)
         };
-        let parts = (
-            &self.graph,
-            self.free.as_slice(),
-            self.task.operators.as_slice(),
-            self.partitioning,
-        );
-        value(parts, &mut self.scratch, sets)
+        value(&self.landmarks, &mut self.scratch, sets)
     }
 
     fn evaluate_state(&mut self, id: StateId, state: &[u64]) -> Option<u64> {
         let Some(sets) = self.status.of(id) else {
             return self.evaluate(state);
         };
-        let parts = (
-            &self.graph,
-            self.free.as_slice(),
-            self.task.operators.as_slice(),
-            self.partitioning,
-        );
-        value(parts, &mut self.scratch, sets)
+        value(&self.landmarks, &mut self.scratch, sets)
     }
 
     fn notify_initial(&mut self, id: StateId, state: &[u64]) {
-        self.status.notify_initial(&self.graph, id, state);
+        let graph = &self.landmarks.graph;
+        self.status.notify_initial(graph, id, state);
     }
 
     fn notify_transition(
@@ -327,7 +328,7 @@ impl Heuristic for LmCostPartitioning<'_> {
         child_state: &[u64],
     ) {
         self.status
-            .notify_transition(&self.graph, parent, child, child_state);
+            .notify_transition(&self.landmarks.graph, parent, child, child_state);
     }
 
     fn is_admissible(&self) -> bool {
