@@ -81,8 +81,9 @@ def plan(
     time_limit: Optional[float] = None,
     weight: int = 5,
 ) -> PlanResult:
-    """Plans a task. search: astar, wastar, gbfs, lazy-gbfs, bfs; heuristic: lmcut, hmax,
-    hadd, ff, goal-count, blind (default lmcut, or hmax with conditional effects)."""
+    """Plans a task. search: astar, wastar, gbfs, lazy-gbfs, bfs; heuristic: lmcut, lmcount,
+    lmcp-uniform, lmcp-optimal, hmax, hadd, ff, goal-count, blind (default lmcut, or hmax with
+    conditional effects)."""
 
 def validate(domain: str, problem: str, plan: str) -> Validation:
     """Validates a plan (IPC text or a path) as VAL does."""

@@ -35,7 +35,7 @@ import apf
 __all__ = ["ApfPlanner", "status_of"]
 
 # Heuristics that never overestimate: A* with one of them finds optimal plans.
-ADMISSIBLE = {"lmcut", "hmax", "blind"}
+ADMISSIBLE = {"lmcut", "lmcp-uniform", "lmcp-optimal", "hmax", "blind"}
 
 _STATUS = {
     "unsolvable": PlanGenerationResultStatus.UNSOLVABLE_PROVEN,
