@@ -28,8 +28,9 @@ pub struct Request {
     /// Search engine: astar, wastar, gbfs, lazy-gbfs, bfs.
     #[arg(long, default_value = "astar")]
     pub search: SearchKind,
-    /// Heuristic: lmcut, lmcount, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks
-    /// with conditional effects].
+    /// Heuristic: lmcut, lmcp-uniform, lmcp-optimal (admissible landmark cost partitionings),
+    /// lmcount, hmax, hadd, ff, goal-count, blind [default: lmcut, or hmax for tasks with
+    /// conditional effects].
     #[arg(long)]
     pub heuristic: Option<HeuristicKind>,
     /// Weight of weighted A*.
