@@ -7,7 +7,8 @@ mod common;
 use apf_pddl::heuristics::lmcut::LmCut;
 use apf_pddl::heuristics::Heuristic;
 use apf_pddl::search::registry::StateRegistry;
-use apf_pddl::search::successors::Successors;
+use apf_pddl::search::successors::{Expansion, Successors};
+use apf_pddl::translate::FiniteDomain;
 use apf_pddl::{parse_domain, parse_problem};
 
 const STATES: usize = 1000;
@@ -46,15 +47,14 @@ fn check_first_states(problems: &[(std::path::PathBuf, std::path::PathBuf)]) -> 
             continue; // conditional effects or axioms
         };
         checked += 1;
+        let domain = FiniteDomain::new(&task);
         let mut registry = StateRegistry::new(task.state_words());
         registry.insert(&task.initial_state());
-        let successors = Successors::new(&task);
-        let mut applicable = Vec::new();
+        let successors = Successors::new(&task, &domain);
+        let mut buffers = Expansion::default();
         let mut next = 0;
         while next < registry.len().min(STATES) {
-            let state = registry
-                .get(apf_pddl::search::registry::StateId(next as u32))
-                .to_vec();
+            let state = registry.state(apf_pddl::search::registry::StateId(next as u32));
             next += 1;
             assert_eq!(
                 lmcut.evaluate(&state),
@@ -63,8 +63,7 @@ fn check_first_states(problems: &[(std::path::PathBuf, std::path::PathBuf)]) -> 
                 problem_path.display(),
                 task.describe(&state)
             );
-            successors.applicable(&task, &state, &mut applicable);
-            for op in &applicable {
+            for op in successors.applicable(&task, &state, &mut buffers) {
                 registry.insert(&task.successor(&task.operators[op.index()], &state));
             }
         }

@@ -14,7 +14,7 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
     let mut space = Space::new(task);
     let root = space.root;
     let mut depth = vec![0u64];
-    if task.is_goal(space.registry.get(root)) {
+    if task.is_goal(&space.registry.state(root)) {
         return space.solved(root);
     }
     let mut queue = VecDeque::from([root]);

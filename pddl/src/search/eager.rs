@@ -57,8 +57,9 @@ pub fn search(
     let mut space = Space::new(task);
     let root = space.root;
     space.statistics.evaluated += 1;
-    heuristic.notify_initial(root, space.registry.get(root));
-    let Some(h0) = heuristic.evaluate_state(root, space.registry.get(root)) else {
+    let initial = space.registry.state(root);
+    heuristic.notify_initial(root, &initial);
+    let Some(h0) = heuristic.evaluate_state(root, &initial) else {
         space.statistics.dead_ends += 1;
         return space.failed(Outcome::Unsolvable);
     };

@@ -13,6 +13,7 @@
 //! h_FF and landmark count this is LAMA's first iteration (`lama-first`).
 
 use super::space::Space;
+use super::successors::Expansion;
 use super::{Limits, Outcome, SearchResult, Watch};
 use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, StateId, Task};
@@ -51,9 +52,9 @@ pub fn search(
     let mut best = vec![u64::MAX; count];
     let mut values = vec![0u64; count];
     let mut sequence = 0u64;
-    let mut applicable = Vec::new();
+    let mut buffers = Expansion::default();
     let mut preferred_ops = Vec::new();
-    let mut state = space.registry.get(root).to_vec();
+    let mut state = space.registry.state(root);
     let mut parent_state = Vec::new();
     let mut current = root;
     let mut next = Vec::new();
@@ -97,8 +98,8 @@ pub fn search(
                 preferred_ops.sort_unstable();
                 preferred_ops.dedup();
                 space.statistics.expanded += 1;
-                space.successors.applicable(task, &state, &mut applicable);
-                for &op in &applicable {
+                let applicable = space.successors.applicable(task, &state, &mut buffers);
+                for &op in applicable {
                     sequence += 1;
                     let is_preferred = preferred_ops.binary_search(&op).is_ok();
                     for (index, list) in lists.iter_mut().enumerate() {
@@ -125,8 +126,7 @@ pub fn search(
         let Some(Reverse((_, _, parent, op))) = list.heap.pop() else {
             return space.failed(Outcome::Unsolvable);
         };
-        parent_state.clear();
-        parent_state.extend_from_slice(space.registry.get(parent));
+        space.registry.unpack(parent, &mut parent_state);
         next.clear();
         next.extend_from_slice(&parent_state);
         task.apply_into(&task.operators[op.index()], &parent_state, &mut next);

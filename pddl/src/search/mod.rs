@@ -9,8 +9,9 @@
 //! | [`bfs`] | breadth-first, no heuristic | in plan length |
 //!
 //! States are packed bitsets stored once in a [`registry::StateRegistry`]; operators applicable
-//! in a state come from [`successors::Successors`]. Every engine honours [`Limits`]: a time
-//! limit and a memory limit checked by the process itself, with Fast Downward's outcomes.
+//! in a state come from [`successors::Successors`], a decision tree over the task's
+//! finite-domain variables. Every engine honours [`Limits`]: a time limit and a memory limit
+//! checked by the process itself, with Fast Downward's outcomes.
 
 pub mod bfs;
 pub mod eager;

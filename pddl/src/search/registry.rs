@@ -39,8 +39,18 @@ impl StateRegistry {
         self.buffer.is_empty()
     }
 
+    /// Writes the state with id `id` into `state`.
+    pub fn unpack(&self, id: StateId, state: &mut Vec<u64>) {
+        state.clear();
+        state.extend_from_slice(self.get(id));
+    }
+
     /// The state with id `id`.
-    pub fn get(&self, id: StateId) -> &[u64] {
+    pub fn state(&self, id: StateId) -> Vec<u64> {
+        self.get(id).to_vec()
+    }
+
+    fn get(&self, id: StateId) -> &[u64] {
         &self.buffer[id.index() * self.words..(id.index() + 1) * self.words]
     }
 

@@ -4,6 +4,7 @@ use super::registry::{StateId, StateRegistry};
 use super::successors::Successors;
 use super::{Outcome, SearchResult, Statistics};
 use crate::task::{OperatorId, Task};
+use crate::translate::FiniteDomain;
 
 /// The search space explored so far.
 pub(crate) struct Space<'t> {
@@ -19,12 +20,13 @@ pub(crate) struct Space<'t> {
 impl<'t> Space<'t> {
     /// A space holding the initial state only.
     pub fn new(task: &'t Task) -> Self {
+        let domain = FiniteDomain::new(task);
         let mut registry = StateRegistry::new(task.state_words());
         let (root, _) = registry.insert(&task.initial_state());
         Space {
             task,
             registry,
-            successors: Successors::new(task),
+            successors: Successors::new(task, &domain),
             parents: vec![(root, OperatorId(0))],
             root,
             statistics: Statistics::default(),
@@ -34,8 +36,7 @@ impl<'t> Space<'t> {
     /// Copies state `id` into `state` (reused across expansions, so expanding allocates
     /// nothing); returns whether it satisfies the goal.
     pub fn load(&self, id: StateId, state: &mut Vec<u64>) -> bool {
-        state.clear();
-        state.extend_from_slice(self.registry.get(id));
+        self.registry.unpack(id, state);
         self.task.is_goal(state)
     }
 
