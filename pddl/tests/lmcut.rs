@@ -6,6 +6,7 @@ mod common;
 
 use apf_pddl::heuristics::lmcut::LmCut;
 use apf_pddl::heuristics::Heuristic;
+use apf_pddl::search::packing::Packer;
 use apf_pddl::search::registry::StateRegistry;
 use apf_pddl::search::successors::{Expansion, Successors};
 use apf_pddl::translate::FiniteDomain;
@@ -48,7 +49,7 @@ fn check_first_states(problems: &[(std::path::PathBuf, std::path::PathBuf)]) -> 
         };
         checked += 1;
         let domain = FiniteDomain::new(&task);
-        let mut registry = StateRegistry::new(task.state_words());
+        let mut registry = StateRegistry::new(Packer::new(&task, &domain));
         registry.insert(&task.initial_state());
         let successors = Successors::new(&task, &domain);
         let mut buffers = Expansion::default();

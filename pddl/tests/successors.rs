@@ -1,12 +1,13 @@
 //! The search's state machinery against naive oracles: the decision-tree successor generator
 //! yields exactly the operators a test of every operator finds, in id order, and the state
-//! registry gives back every state it stored under the id it first gave it. On random
+//! registry's packing gives back every state it stored under the id it first gave it. On random
 //! tasks (with negative preconditions, complements and mutex groups that may be wrong, and
 //! arbitrary states) and on the first states of every benchmark domain's first problems,
 //! derived predicates included.
 
 mod common;
 
+use apf_pddl::search::packing::Packer;
 use apf_pddl::search::registry::{StateId, StateRegistry};
 use apf_pddl::search::successors::{Expansion, Successors};
 use apf_pddl::task::{FactId, Operator, OperatorId, Task};
@@ -132,12 +133,12 @@ fn reachable(task: &Task, limit: usize) -> Vec<Vec<u64>> {
 }
 
 /// The tree equals the naive test on each of `states`, and the registry gives back each state
-/// under the id it gave first.
-fn check(task: &Task, states: &[Vec<u64>]) -> Result<(), TestCaseError> {
+/// under the id it gave first; returns the bytes a stored state took at the end.
+fn check(task: &Task, states: &[Vec<u64>]) -> Result<usize, TestCaseError> {
     let domain = FiniteDomain::new(task);
     let successors = Successors::new(task, &domain);
     let mut buffers = Expansion::default();
-    let mut registry = StateRegistry::new(task.state_words());
+    let mut registry = StateRegistry::new(Packer::new(task, &domain));
     let mut ids: HashMap<&[u64], StateId> = HashMap::new();
     for state in states {
         let tree = successors.applicable(task, state, &mut buffers).to_vec();
@@ -155,7 +156,7 @@ fn check(task: &Task, states: &[Vec<u64>]) -> Result<(), TestCaseError> {
         let stored = registry.state(id);
         prop_assert_eq!(stored.as_slice(), *state);
     }
-    Ok(())
+    Ok(registry.bytes_per_state())
 }
 
 proptest! {
@@ -164,7 +165,12 @@ proptest! {
     #[test]
     fn tree_and_registry_on_reachable_states(task in task()) {
         let states = reachable(&task, 300);
-        check(&task, &states)?;
+        let bytes = check(&task, &states)?;
+        // Reachable states of a task whose complements are kept never need the fallback.
+        if task.mutex_groups.is_empty() {
+            let packer = Packer::new(&task, &FiniteDomain::new(&task));
+            prop_assert!(bytes <= packer.words() * 8);
+        }
     }
 
     #[test]
@@ -195,7 +201,13 @@ fn tree_and_registry_on_every_domains_first_problems() {
             .expect("grounds")
             .task;
         let states = reachable(&task, 3000);
-        check(&task, &states).unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
+        let bytes = check(&task, &states)
+            .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
+        // The registry kept the packed layout (no state broke a mutex group), and packing
+        // never takes more room than one bit per fact.
+        let packed = Packer::new(&task, &FiniteDomain::new(&task)).words();
+        assert_eq!(bytes, packed * 8, "{}", problem_path.display());
+        assert!(packed <= task.state_words(), "{}", problem_path.display());
         domains.insert(domain_path.parent().map(|p| p.to_path_buf()));
     }
     assert!(domains.len() >= 16, "only {} domains", domains.len());

@@ -8,14 +8,16 @@
 //! | [`lazy`] | lazy greedy best-first with preferred operators (Fast Downward's `lazy_greedy`) | no |
 //! | [`bfs`] | breadth-first, no heuristic | in plan length |
 //!
-//! States are packed bitsets stored once in a [`registry::StateRegistry`]; operators applicable
-//! in a state come from [`successors::Successors`], a decision tree over the task's
-//! finite-domain variables. Every engine honours [`Limits`]: a time limit and a memory limit
-//! checked by the process itself, with Fast Downward's outcomes.
+//! States are stored once in a [`registry::StateRegistry`], packed by the domain sizes of the
+//! task's finite-domain variables ([`packing`]), and unpacked into one bit per fact to be
+//! expanded; operators applicable in a state come from [`successors::Successors`], a decision
+//! tree over those variables. Every engine honours [`Limits`]: a time
+//! limit and a memory limit checked by the process itself, with Fast Downward's outcomes.
 
 pub mod bfs;
 pub mod eager;
 pub mod lazy;
+pub mod packing;
 pub mod registry;
 mod space;
 pub mod successors;
@@ -71,6 +73,8 @@ pub struct Statistics {
     pub dead_ends: u64,
     /// Distinct states registered.
     pub registered: u64,
+    /// Bytes one registered state takes, packed by its variables' domain sizes.
+    pub bytes_per_state: u64,
     /// Seconds spent searching.
     pub search_time: f64,
     /// Peak resident memory of the process, in KiB, when known.

@@ -1,16 +1,22 @@
-//! The state registry: every state stored once, in one flat buffer, and known by its id.
+//! The state registry: every state stored once, packed ([`packing`](super::packing)), in one
+//! flat buffer, and known by its id.
 
+use super::packing::Packer;
 use hashbrown::HashTable;
 use rustc_hash::FxHasher;
 use std::hash::{Hash, Hasher};
 
 pub use crate::task::StateId;
 
-/// States of a fixed number of 64-bit words, stored contiguously and deduplicated.
+/// States packed into a fixed number of 64-bit words, stored contiguously and deduplicated.
 pub struct StateRegistry {
+    packer: Packer,
     words: usize,
     buffer: Vec<u64>,
     table: HashTable<u32>,
+    /// Scratch: the state being inserted, packed, and the packer's record of its variables.
+    packed: Vec<u64>,
+    written: Vec<u64>,
 }
 
 fn hash(state: &[u64]) -> u64 {
@@ -20,12 +26,16 @@ fn hash(state: &[u64]) -> u64 {
 }
 
 impl StateRegistry {
-    /// A registry for states of `words` words.
-    pub fn new(words: usize) -> Self {
+    /// A registry that stores states as `packer` lays them out.
+    pub fn new(packer: Packer) -> Self {
+        let words = packer.words();
         StateRegistry {
+            packer,
             words,
             buffer: Vec::new(),
             table: HashTable::new(),
+            packed: vec![0; words],
+            written: Vec::new(),
         }
     }
 
@@ -39,37 +49,78 @@ impl StateRegistry {
         self.buffer.is_empty()
     }
 
-    /// Writes the state with id `id` into `state`.
+    /// How many bytes one stored state takes.
+    pub fn bytes_per_state(&self) -> usize {
+        self.words * 8
+    }
+
+    /// Writes the state with id `id` into `state`, one bit per fact.
     pub fn unpack(&self, id: StateId, state: &mut Vec<u64>) {
-        state.clear();
-        state.extend_from_slice(self.get(id));
+        self.packer.unpack(self.packed(id.index()), state);
     }
 
-    /// The state with id `id`.
+    /// The state with id `id`, one bit per fact.
     pub fn state(&self, id: StateId) -> Vec<u64> {
-        self.get(id).to_vec()
+        let mut state = Vec::new();
+        self.unpack(id, &mut state);
+        state
     }
 
-    fn get(&self, id: StateId) -> &[u64] {
-        &self.buffer[id.index() * self.words..(id.index() + 1) * self.words]
+    fn packed(&self, index: usize) -> &[u64] {
+        &self.buffer[index * self.words..(index + 1) * self.words]
     }
 
-    /// The id of `state`, registering it if new; the flag says whether it was new.
+    /// The id of `state` (one bit per fact), registering it if new; the flag says whether it
+    /// was new.
     pub fn insert(&mut self, state: &[u64]) -> (StateId, bool) {
+        if self
+            .packer
+            .pack(state, &mut self.packed, &mut self.written)
+            .is_err()
+        {
+            // The state breaks a mutex group the layout trusted: store every state plainly.
+            self.repack(Packer::plain(self.packer.facts()));
+            let packed = self.packer.pack(state, &mut self.packed, &mut self.written);
+            debug_assert!(packed.is_ok(), "the plain layout packs every state");
+        }
         let words = self.words;
-        let hash_value = hash(state);
-        let buffer = &self.buffer;
+        let hash_value = hash(&self.packed);
+        let (buffer, packed) = (&self.buffer, &self.packed);
         if let Some(&id) = self.table.find(hash_value, |&id| {
-            &buffer[id as usize * words..(id as usize + 1) * words] == state
+            &buffer[id as usize * words..(id as usize + 1) * words] == packed.as_slice()
         }) {
             return (StateId(id), false);
         }
         let id = self.len() as u32;
-        self.buffer.extend_from_slice(state);
+        self.buffer.extend_from_slice(&self.packed);
         let buffer = &self.buffer;
         self.table.insert_unique(hash_value, id, |&id| {
             hash(&buffer[id as usize * words..(id as usize + 1) * words])
         });
         (StateId(id), true)
+    }
+
+    /// Stores every registered state anew with `packer`; ids stay.
+    fn repack(&mut self, packer: Packer) {
+        let old = std::mem::replace(&mut self.packer, packer);
+        let old_words = self.words;
+        self.words = self.packer.words();
+        let stored = std::mem::take(&mut self.buffer);
+        self.table.clear();
+        self.packed = vec![0; self.words];
+        let mut state = Vec::new();
+        for packed in stored.chunks_exact(old_words) {
+            old.unpack(packed, &mut state);
+            let repacked = self
+                .packer
+                .pack(&state, &mut self.packed, &mut self.written);
+            debug_assert!(repacked.is_ok(), "the plain layout packs every state");
+            let id = self.len() as u32;
+            self.buffer.extend_from_slice(&self.packed);
+            let (words, buffer) = (self.words, &self.buffer);
+            self.table.insert_unique(hash(&self.packed), id, |&id| {
+                hash(&buffer[id as usize * words..(id as usize + 1) * words])
+            });
+        }
     }
 }

@@ -1,5 +1,6 @@
 //! What every engine keeps: the registered states, how each was reached, and the counters.
 
+use super::packing::Packer;
 use super::registry::{StateId, StateRegistry};
 use super::successors::Successors;
 use super::{Outcome, SearchResult, Statistics};
@@ -21,7 +22,7 @@ impl<'t> Space<'t> {
     /// A space holding the initial state only.
     pub fn new(task: &'t Task) -> Self {
         let domain = FiniteDomain::new(task);
-        let mut registry = StateRegistry::new(task.state_words());
+        let mut registry = StateRegistry::new(Packer::new(task, &domain));
         let (root, _) = registry.insert(&task.initial_state());
         Space {
             task,
@@ -33,7 +34,7 @@ impl<'t> Space<'t> {
         }
     }
 
-    /// Copies state `id` into `state` (reused across expansions, so expanding allocates
+    /// Unpacks state `id` into `state` (reused across expansions, so expanding allocates
     /// nothing); returns whether it satisfies the goal.
     pub fn load(&self, id: StateId, state: &mut Vec<u64>) -> bool {
         self.registry.unpack(id, state);
@@ -43,6 +44,7 @@ impl<'t> Space<'t> {
     /// The result with the plan that leads to `goal`.
     pub fn solved(mut self, goal: StateId) -> SearchResult {
         self.statistics.registered = self.registry.len() as u64;
+        self.statistics.bytes_per_state = self.registry.bytes_per_state() as u64;
         let mut plan = Vec::new();
         let mut state = goal;
         while state != self.root {
@@ -66,6 +68,7 @@ impl<'t> Space<'t> {
     /// The result of a search that ended on `outcome` without a plan.
     pub fn failed(mut self, outcome: Outcome) -> SearchResult {
         self.statistics.registered = self.registry.len() as u64;
+        self.statistics.bytes_per_state = self.registry.bytes_per_state() as u64;
         SearchResult {
             outcome,
             plan: Vec::new(),
