@@ -169,7 +169,7 @@ proptest! {
         // Reachable states of a task whose complements are kept never need the fallback.
         if task.mutex_groups.is_empty() {
             let packer = Packer::new(&task, &FiniteDomain::new(&task));
-            prop_assert!(bytes <= packer.words() * 8);
+            prop_assert!(bytes <= packer.bins() * 4);
         }
     }
 
@@ -205,9 +205,9 @@ fn tree_and_registry_on_every_domains_first_problems() {
             .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
         // The registry kept the packed layout (no state broke a mutex group), and packing
         // never takes more room than one bit per fact.
-        let packed = Packer::new(&task, &FiniteDomain::new(&task)).words();
-        assert_eq!(bytes, packed * 8, "{}", problem_path.display());
-        assert!(packed <= task.state_words(), "{}", problem_path.display());
+        let bins = Packer::new(&task, &FiniteDomain::new(&task)).bins();
+        assert_eq!(bytes, bins * 4, "{}", problem_path.display());
+        assert!(bins <= 2 * task.state_words(), "{}", problem_path.display());
         domains.insert(domain_path.parent().map(|p| p.to_path_buf()));
     }
     assert!(domains.len() >= 16, "only {} domains", domains.len());

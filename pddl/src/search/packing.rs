@@ -2,7 +2,7 @@
 //!
 //! A search works on states of one bit per fact ([`crate::task::State`]); the registry keeps
 //! each state as the values of the task's finite-domain variables ([`FiniteDomain`]), each in
-//! ⌈log2 (its values)⌉ bits, no variable across a 64-bit word: a variable of 9 locations takes
+//! ⌈log2 (its values)⌉ bits, no variable across two 32-bit bins: a variable of 9 locations takes
 //! 4 bits instead of 9, a binary fact 1 bit. A complement fact `(not f)` takes none when every
 //! operator keeps it equal to "f is false" (checked here, once per task): it is rebuilt from
 //! `f` on unpacking.
@@ -21,36 +21,46 @@ use crate::translate::FiniteDomain;
 struct Slot {
     /// Its variable, or [`REBUILT`] for a complement rebuilt from its fact.
     variable: u32,
+    /// The word, and in [`ALWAYS_VALUED`] whether the variable always has a value.
     word: u32,
     /// The variable's code for this fact, shifted into place.
-    bits: u64,
+    bits: Bin,
 }
+
+const ALWAYS_VALUED: u32 = 1 << 31;
 
 const REBUILT: u32 = u32::MAX;
 
-/// Where a variable sits in a packed state, and its facts by code.
-#[derive(Clone, Debug)]
+/// Where a variable sits in a packed state, and where its facts by code start in
+/// [`Packer`]'s `by_code`.
+#[derive(Clone, Copy, Debug)]
 struct Field {
     word: u32,
     shift: u32,
-    mask: u64,
-    /// Code 0 is "none of those" when the variable may have no fact true; the facts follow.
-    facts: Vec<FactId>,
-    /// Whether code 0 means "none of those".
-    may_be_none: bool,
+    mask: Bin,
+    codes: u32,
 }
+
+/// A code that stands for no fact: "none of those".
+const NONE: u32 = u32::MAX;
 
 /// See the [module](self).
 #[derive(Clone, Debug)]
 pub struct Packer {
     slots: Vec<Slot>,
     fields: Vec<Field>,
+    /// Per variable from its field's `codes`: the fact of each code ([`NONE`] for code 0 of
+    /// a variable that may have no fact true, "none of those").
+    by_code: Vec<u32>,
     /// Complements rebuilt on unpacking: `(f, not_f)`.
     rebuilt: Vec<(FactId, FactId)>,
     always_valued: usize,
-    words: usize,
+    bins: usize,
     facts: usize,
 }
+
+/// One bin of a packed state; no variable spans two (Fast Downward's bins are 32 bits too).
+pub type Bin = u32;
 
 /// Why a state could not be packed: it breaks a mutex group the layout relies on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -96,7 +106,7 @@ impl Packer {
                 usize::BITS - (values.max(1) - 1).leading_zeros()
             })
             .collect();
-        let (places, words) = place(&widths);
+        let (places, bins) = place(&widths);
         let mut slots = vec![
             Slot {
                 variable: REBUILT,
@@ -106,16 +116,18 @@ impl Packer {
             facts
         ];
         let mut fields = Vec::with_capacity(variables.len());
+        let mut by_code = Vec::new();
+        let mut always_valued = 0;
         for (variable, ((members, may_be_none), (&width, &(word, shift)))) in variables
             .into_iter()
             .zip(widths.iter().zip(&places))
             .enumerate()
         {
             for (value, fact) in members.iter().enumerate() {
-                let code = (value + usize::from(may_be_none)) as u64;
+                let code = (value + usize::from(may_be_none)) as Bin;
                 slots[fact.index()] = Slot {
                     variable: variable as u32,
-                    word,
+                    word: word | if may_be_none { 0 } else { ALWAYS_VALUED },
                     bits: code << shift,
                 };
             }
@@ -125,19 +137,24 @@ impl Packer {
                 mask: if width == 0 {
                     0
                 } else {
-                    u64::MAX >> (64 - width)
+                    Bin::MAX >> (Bin::BITS - width)
                 },
-                facts: members,
-                may_be_none,
+                codes: by_code.len() as u32,
             });
+            if may_be_none {
+                by_code.push(NONE);
+            } else {
+                always_valued += 1;
+            }
+            by_code.extend(members.iter().map(|fact| fact.0));
         }
-        let always_valued = fields.iter().filter(|f| !f.may_be_none).count();
         Packer {
             slots,
             fields,
+            by_code,
             rebuilt,
             always_valued,
-            words: words.max(1),
+            bins: bins.max(1),
             facts,
         }
     }
@@ -147,16 +164,16 @@ impl Packer {
         self.facts
     }
 
-    /// How many 64-bit words a packed state takes.
-    pub fn words(&self) -> usize {
-        self.words
+    /// How many bins a packed state takes.
+    pub fn bins(&self) -> usize {
+        self.bins
     }
 
-    /// Packs `state` (one bit per fact) into `packed` (`words()` long); `written` is scratch.
+    /// Packs `state` (one bit per fact) into `packed` (`bins()` long); `written` is scratch.
     pub fn pack(
         &self,
         state: &[u64],
-        packed: &mut [u64],
+        packed: &mut [Bin],
         written: &mut Vec<u64>,
     ) -> Result<(), Unpackable> {
         packed.fill(0);
@@ -180,8 +197,8 @@ impl Packer {
                     return Err(Unpackable);
                 }
                 written[variable / 64] |= mark;
-                valued += usize::from(!self.fields[variable].may_be_none);
-                packed[slot.word as usize] |= slot.bits;
+                valued += (slot.word >> 31) as usize;
+                packed[(slot.word & !ALWAYS_VALUED) as usize] |= slot.bits;
             }
         }
         // Each variable was set at most once, so the count says whether all were.
@@ -197,18 +214,15 @@ impl Packer {
     }
 
     /// Writes the state `packed` holds into `state`, one bit per fact.
-    pub fn unpack(&self, packed: &[u64], state: &mut Vec<u64>) {
+    pub fn unpack(&self, packed: &[Bin], state: &mut Vec<u64>) {
         state.clear();
         state.resize(self.facts.div_ceil(64).max(1), 0);
         for field in &self.fields {
-            let code = (packed[field.word as usize] >> field.shift & field.mask) as usize;
-            let index = match (field.may_be_none, code) {
-                (true, 0) => continue,
-                (true, code) => code - 1,
-                (false, code) => code,
-            };
-            let fact = field.facts[index].index();
-            state[fact / 64] |= 1 << (fact % 64);
+            let code = packed[field.word as usize] >> field.shift & field.mask;
+            let fact = self.by_code[field.codes as usize + code as usize];
+            if fact != NONE {
+                state[fact as usize / 64] |= 1 << (fact % 64);
+            }
         }
         for &(fact, not_fact) in &self.rebuilt {
             if !holds(state, fact) {
@@ -219,7 +233,7 @@ impl Packer {
 }
 
 /// Each field's word and shift, widest first into the first word with room (no field across
-/// two words, so reading one is a shift and a mask); and how many words.
+/// two bins, so reading one is a shift and a mask); and how many bins.
 fn place(widths: &[u32]) -> (Vec<(u32, u32)>, usize) {
     let mut order: Vec<usize> = (0..widths.len()).collect();
     order.sort_by_key(|&v| std::cmp::Reverse(widths[v]));
@@ -227,7 +241,7 @@ fn place(widths: &[u32]) -> (Vec<(u32, u32)>, usize) {
     let mut places = vec![(0, 0); widths.len()];
     for v in order {
         let width = widths[v];
-        let word = match used.iter().position(|&u| u + width <= 64) {
+        let word = match used.iter().position(|&u| u + width <= Bin::BITS) {
             Some(word) => word,
             None => {
                 used.push(0);

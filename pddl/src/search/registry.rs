@@ -1,25 +1,25 @@
 //! The state registry: every state stored once, packed ([`packing`](super::packing)), in one
 //! flat buffer, and known by its id.
 
-use super::packing::Packer;
+use super::packing::{Bin, Packer};
 use hashbrown::HashTable;
 use rustc_hash::FxHasher;
 use std::hash::{Hash, Hasher};
 
 pub use crate::task::StateId;
 
-/// States packed into a fixed number of 64-bit words, stored contiguously and deduplicated.
+/// States packed into a fixed number of bins, stored contiguously and deduplicated.
 pub struct StateRegistry {
     packer: Packer,
-    words: usize,
-    buffer: Vec<u64>,
+    bins: usize,
+    buffer: Vec<Bin>,
     table: HashTable<u32>,
     /// Scratch: the state being inserted, packed, and the packer's record of its variables.
-    packed: Vec<u64>,
+    packed: Vec<Bin>,
     written: Vec<u64>,
 }
 
-fn hash(state: &[u64]) -> u64 {
+fn hash(state: &[Bin]) -> u64 {
     let mut hasher = FxHasher::default();
     state.hash(&mut hasher);
     hasher.finish()
@@ -28,20 +28,20 @@ fn hash(state: &[u64]) -> u64 {
 impl StateRegistry {
     /// A registry that stores states as `packer` lays them out.
     pub fn new(packer: Packer) -> Self {
-        let words = packer.words();
+        let bins = packer.bins();
         StateRegistry {
             packer,
-            words,
+            bins,
             buffer: Vec::new(),
             table: HashTable::new(),
-            packed: vec![0; words],
+            packed: vec![0; bins],
             written: Vec::new(),
         }
     }
 
     /// How many states are registered.
     pub fn len(&self) -> usize {
-        self.buffer.len() / self.words
+        self.buffer.len() / self.bins
     }
 
     /// Whether no state is registered.
@@ -51,7 +51,7 @@ impl StateRegistry {
 
     /// How many bytes one stored state takes.
     pub fn bytes_per_state(&self) -> usize {
-        self.words * 8
+        self.bins * std::mem::size_of::<Bin>()
     }
 
     /// Writes the state with id `id` into `state`, one bit per fact.
@@ -66,8 +66,8 @@ impl StateRegistry {
         state
     }
 
-    fn packed(&self, index: usize) -> &[u64] {
-        &self.buffer[index * self.words..(index + 1) * self.words]
+    fn packed(&self, index: usize) -> &[Bin] {
+        &self.buffer[index * self.bins..(index + 1) * self.bins]
     }
 
     /// The id of `state` (one bit per fact), registering it if new; the flag says whether it
@@ -83,11 +83,11 @@ impl StateRegistry {
             let packed = self.packer.pack(state, &mut self.packed, &mut self.written);
             debug_assert!(packed.is_ok(), "the plain layout packs every state");
         }
-        let words = self.words;
+        let bins = self.bins;
         let hash_value = hash(&self.packed);
         let (buffer, packed) = (&self.buffer, &self.packed);
         if let Some(&id) = self.table.find(hash_value, |&id| {
-            &buffer[id as usize * words..(id as usize + 1) * words] == packed.as_slice()
+            &buffer[id as usize * bins..(id as usize + 1) * bins] == packed.as_slice()
         }) {
             return (StateId(id), false);
         }
@@ -95,7 +95,7 @@ impl StateRegistry {
         self.buffer.extend_from_slice(&self.packed);
         let buffer = &self.buffer;
         self.table.insert_unique(hash_value, id, |&id| {
-            hash(&buffer[id as usize * words..(id as usize + 1) * words])
+            hash(&buffer[id as usize * bins..(id as usize + 1) * bins])
         });
         (StateId(id), true)
     }
@@ -103,13 +103,13 @@ impl StateRegistry {
     /// Stores every registered state anew with `packer`; ids stay.
     fn repack(&mut self, packer: Packer) {
         let old = std::mem::replace(&mut self.packer, packer);
-        let old_words = self.words;
-        self.words = self.packer.words();
+        let old_bins = self.bins;
+        self.bins = self.packer.bins();
         let stored = std::mem::take(&mut self.buffer);
         self.table.clear();
-        self.packed = vec![0; self.words];
+        self.packed = vec![0; self.bins];
         let mut state = Vec::new();
-        for packed in stored.chunks_exact(old_words) {
+        for packed in stored.chunks_exact(old_bins) {
             old.unpack(packed, &mut state);
             let repacked = self
                 .packer
@@ -117,9 +117,9 @@ impl StateRegistry {
             debug_assert!(repacked.is_ok(), "the plain layout packs every state");
             let id = self.len() as u32;
             self.buffer.extend_from_slice(&self.packed);
-            let (words, buffer) = (self.words, &self.buffer);
+            let (bins, buffer) = (self.bins, &self.buffer);
             self.table.insert_unique(hash(&self.packed), id, |&id| {
-                hash(&buffer[id as usize * words..(id as usize + 1) * words])
+                hash(&buffer[id as usize * bins..(id as usize + 1) * bins])
             });
         }
     }
