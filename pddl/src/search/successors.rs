@@ -29,8 +29,9 @@ pub struct Expansion {
 /// A node of the tree; children and operators are ranges of [`Successors`]' arrays.
 #[derive(Clone, Copy, Debug)]
 enum Node {
-    /// Operators whose tests all passed: `leaf_ops[start..end]`.
-    Leaf { start: u32, end: u32 },
+    /// Operators whose tests all passed: `leaf_ops[start..end]`; `check` if some need their
+    /// whole precondition checked.
+    Leaf { start: u32, end: u32, check: bool },
     /// Every child applies: `fork_children[start..end]`.
     Fork { start: u32, end: u32 },
     /// The child for the variable's value: `switch_children[start + value]` (or [`NO_NODE`]).
@@ -104,6 +105,7 @@ impl Successors {
             children.push(self.push(Node::Leaf {
                 start,
                 end: self.leaf_ops.len() as u32,
+                check: infos[..done].iter().any(|info| info.check),
             }));
         }
         let mut rest = &infos[done..];
@@ -189,46 +191,61 @@ impl Successors {
         let values = &buffers.values;
         let stack = &mut buffers.stack;
         stack.clear();
-        if self.root != NO_NODE {
-            stack.push(self.root);
+        if self.root == NO_NODE {
+            return out;
         }
-        while let Some(node) = stack.pop() {
-            match self.nodes[node as usize] {
-                Node::Leaf { start, end } => {
-                    for &entry in &self.leaf_ops[start as usize..end as usize] {
-                        let op = OperatorId(entry & !CHECK);
-                        if entry & CHECK == 0
-                            || task.is_applicable(&task.operators[op.index()], state)
-                        {
-                            out.push(op);
-                        }
-                    }
-                }
-                Node::Fork { start, end } => {
-                    stack.extend_from_slice(&self.fork_children[start as usize..end as usize]);
-                }
-                Node::Dense {
-                    variable,
-                    start,
-                    end,
-                } => {
-                    let slot = start as usize + values[variable as usize] as usize;
-                    if slot < end as usize && self.switch_children[slot] != NO_NODE {
-                        stack.push(self.switch_children[slot]);
-                    }
-                }
-                Node::Sparse {
-                    variable,
-                    start,
-                    end,
-                } => {
-                    let value = values[variable as usize];
-                    let pairs = &self.sparse_children[start as usize..end as usize];
-                    if let Ok(index) = pairs.binary_search_by_key(&value, |&(v, _)| v) {
-                        stack.push(pairs[index].1);
-                    }
+        // Follows one child at a time and keeps the other children of forks for later.
+        let mut node = self.root;
+        loop {
+            if node == NO_NODE {
+                match stack.pop() {
+                    Some(next) => node = next,
+                    None => break,
                 }
             }
+            node =
+                match self.nodes[node as usize] {
+                    Node::Leaf { start, end, check } => {
+                        let entries = &self.leaf_ops[start as usize..end as usize];
+                        if check {
+                            out.extend(entries.iter().map(|&e| OperatorId(e & !CHECK)).filter(
+                                |op| task.is_applicable(&task.operators[op.index()], state),
+                            ));
+                        } else {
+                            out.extend(entries.iter().map(|&e| OperatorId(e)));
+                        }
+                        NO_NODE
+                    }
+                    Node::Fork { start, end } => {
+                        let children = &self.fork_children[start as usize..end as usize];
+                        stack.extend_from_slice(&children[1..]);
+                        children[0]
+                    }
+                    Node::Dense {
+                        variable,
+                        start,
+                        end,
+                    } => {
+                        let slot = start as usize + values[variable as usize] as usize;
+                        if slot < end as usize {
+                            self.switch_children[slot]
+                        } else {
+                            NO_NODE
+                        }
+                    }
+                    Node::Sparse {
+                        variable,
+                        start,
+                        end,
+                    } => {
+                        let value = values[variable as usize];
+                        let pairs = &self.sparse_children[start as usize..end as usize];
+                        match pairs.binary_search_by_key(&value, |&(v, _)| v) {
+                            Ok(index) => pairs[index].1,
+                            Err(_) => NO_NODE,
+                        }
+                    }
+                };
         }
         out.sort_unstable();
         out
