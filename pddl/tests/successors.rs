@@ -138,7 +138,7 @@ fn check(task: &Task, states: &[Vec<u64>]) -> Result<usize, TestCaseError> {
     let domain = FiniteDomain::new(task);
     let successors = Successors::new(task, &domain);
     let mut buffers = Expansion::default();
-    let mut registry = StateRegistry::new(Packer::new(task, &domain));
+    let mut registry = StateRegistry::new(Packer::by_variables(task, &domain));
     let mut ids: HashMap<&[u64], StateId> = HashMap::new();
     for state in states {
         let tree = successors.applicable(task, state, &mut buffers).to_vec();
@@ -168,7 +168,7 @@ proptest! {
         let bytes = check(&task, &states)?;
         // Reachable states of a task whose complements are kept never need the fallback.
         if task.mutex_groups.is_empty() {
-            let packer = Packer::new(&task, &FiniteDomain::new(&task));
+            let packer = Packer::by_variables(&task, &FiniteDomain::new(&task));
             prop_assert!(bytes <= packer.bins() * 4);
         }
     }
@@ -205,7 +205,7 @@ fn tree_and_registry_on_every_domains_first_problems() {
             .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
         // The registry kept the packed layout (no state broke a mutex group), and packing
         // never takes more room than one bit per fact.
-        let bins = Packer::new(&task, &FiniteDomain::new(&task)).bins();
+        let bins = Packer::by_variables(&task, &FiniteDomain::new(&task)).bins();
         assert_eq!(bytes, bins * 4, "{}", problem_path.display());
         assert!(bins <= 2 * task.state_words(), "{}", problem_path.display());
         domains.insert(domain_path.parent().map(|p| p.to_path_buf()));

@@ -10,8 +10,8 @@
 //! Packing reads the mutex groups as promises. A state that breaks one (two facts of one
 //! variable true, none of a variable that always has a value, or a complement equal to its
 //! fact) cannot be packed; [`Packer::pack`] says so and the registry falls back to
-//! [`Packer::plain`], one bit per fact. No state a search reaches in a grounded task breaks
-//! them; hand-built tasks may.
+//! [`Packer::plain`], one bit per fact, which [`Packer::new`] also picks where packing would
+//! save no bin. No state a search reaches in a grounded task breaks them; hand-built tasks may.
 
 use crate::task::{holds, FactId, Task};
 use crate::translate::FiniteDomain;
@@ -57,6 +57,8 @@ pub struct Packer {
     always_valued: usize,
     bins: usize,
     facts: usize,
+    /// Whether states are stored as they are, one bit per fact ([`Packer::plain`]).
+    plain: bool,
 }
 
 /// One bin of a packed state; no variable spans two (Fast Downward's bins are 32 bits too).
@@ -68,7 +70,20 @@ pub struct Unpackable;
 
 impl Packer {
     /// The layout for `task`'s states through its finite-domain variables.
+    /// Where that saves no bin over one bit per fact, [`Packer::plain`] instead.
     pub fn new(task: &Task, domain: &FiniteDomain) -> Self {
+        let packer = Packer::by_variables(task, domain);
+        let plain = Packer::plain(task.facts.len());
+        // A copy is cheaper than reading every fact's variable.
+        if packer.bins < plain.bins {
+            packer
+        } else {
+            plain
+        }
+    }
+
+    /// The layout through `domain`'s variables, whether or not it saves room.
+    pub fn by_variables(task: &Task, domain: &FiniteDomain) -> Self {
         let rebuilt = rebuildable_complements(task);
         let mut is_rebuilt = vec![false; task.facts.len()];
         for &(_, not_fact) in &rebuilt {
@@ -88,10 +103,18 @@ impl Packer {
         Packer::from_variables(task.facts.len(), variables, rebuilt)
     }
 
-    /// One bit per fact: every fact a binary variable; packs every state.
+    /// One bit per fact, the state's words copied; packs every state.
     pub fn plain(facts: usize) -> Self {
-        let variables = (0..facts as u32).map(|f| (vec![FactId(f)], true)).collect();
-        Packer::from_variables(facts, variables, Vec::new())
+        Packer {
+            slots: Vec::new(),
+            fields: Vec::new(),
+            by_code: Vec::new(),
+            rebuilt: Vec::new(),
+            always_valued: 0,
+            bins: 2 * facts.div_ceil(64).max(1),
+            facts,
+            plain: true,
+        }
     }
 
     fn from_variables(
@@ -156,6 +179,7 @@ impl Packer {
             always_valued,
             bins: bins.max(1),
             facts,
+            plain: false,
         }
     }
 
@@ -176,6 +200,13 @@ impl Packer {
         packed: &mut [Bin],
         written: &mut Vec<u64>,
     ) -> Result<(), Unpackable> {
+        if self.plain {
+            for (pair, &word) in packed.chunks_exact_mut(2).zip(state) {
+                pair[0] = word as Bin;
+                pair[1] = (word >> Bin::BITS) as Bin;
+            }
+            return Ok(());
+        }
         packed.fill(0);
         written.clear();
         written.resize(self.fields.len().div_ceil(64), 0);
@@ -216,6 +247,14 @@ impl Packer {
     /// Writes the state `packed` holds into `state`, one bit per fact.
     pub fn unpack(&self, packed: &[Bin], state: &mut Vec<u64>) {
         state.clear();
+        if self.plain {
+            state.extend(
+                packed
+                    .chunks_exact(2)
+                    .map(|pair| u64::from(pair[0]) | u64::from(pair[1]) << Bin::BITS),
+            );
+            return;
+        }
         state.resize(self.facts.div_ceil(64).max(1), 0);
         for field in &self.fields {
             let code = packed[field.word as usize] >> field.shift & field.mask;
