@@ -56,6 +56,8 @@ pub fn search(
     let mut preferred_ops = Vec::new();
     let mut state = space.registry.state(root);
     let mut parent_state = Vec::new();
+    // Which state `parent_state` holds: successors of one parent often leave the lists in a row.
+    let mut unpacked = None;
     let mut current = root;
     let mut next = Vec::new();
     for evaluator in evaluators.iter_mut() {
@@ -126,7 +128,10 @@ pub fn search(
         let Some(Reverse((_, _, parent, op))) = list.heap.pop() else {
             return space.failed(Outcome::Unsolvable);
         };
-        space.registry.unpack(parent, &mut parent_state);
+        if unpacked != Some(parent) {
+            space.registry.unpack(parent, &mut parent_state);
+            unpacked = Some(parent);
+        }
         next.clear();
         next.extend_from_slice(&parent_state);
         task.apply_into(&task.operators[op.index()], &parent_state, &mut next);
