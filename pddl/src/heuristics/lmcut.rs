@@ -578,7 +578,7 @@ struct Frontier<'a> {
 
 impl Frontier<'_> {
     /// Lowers `fact`'s h_max to `cost`, reached by operator `op`, if that is cheaper.
-    #[inline]
+    #[inline(always)]
     fn reach(&mut self, fact: u32, cost: u64, op: u32) {
         if cost < self.hmax[fact as usize] {
             self.hmax[fact as usize] = cost;
