@@ -10,7 +10,6 @@ use apf_pddl::search::packing::Packer;
 use apf_pddl::search::registry::StateRegistry;
 use apf_pddl::search::successors::{Expansion, Successors};
 use apf_pddl::translate::FiniteDomain;
-use apf_pddl::{parse_domain, parse_problem};
 
 const STATES: usize = 1000;
 
@@ -38,12 +37,7 @@ fn incremental_lmcut_equals_the_recomputation_on_every_instance() {
 fn check_first_states(problems: &[(std::path::PathBuf, std::path::PathBuf)]) -> usize {
     let mut checked = 0;
     for (domain_path, problem_path) in problems {
-        let read = |path: &std::path::Path| std::fs::read_to_string(path).expect("readable");
-        let domain = parse_domain(&read(domain_path)).expect("parses");
-        let problem = parse_problem(&read(problem_path)).expect("parses");
-        let task = apf_pddl::ground::ground(&domain, &problem)
-            .expect("grounds")
-            .task;
+        let task = common::ground_files(domain_path, problem_path);
         let Ok(mut lmcut) = LmCut::new(&task) else {
             continue; // conditional effects or axioms
         };

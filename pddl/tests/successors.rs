@@ -12,7 +12,6 @@ use apf_pddl::search::registry::{StateId, StateRegistry};
 use apf_pddl::search::successors::{Expansion, Successors};
 use apf_pddl::task::{FactId, Operator, OperatorId, Task};
 use apf_pddl::translate::FiniteDomain;
-use apf_pddl::{parse_domain, parse_problem};
 use proptest::prelude::*;
 use std::collections::HashMap;
 
@@ -194,12 +193,7 @@ fn tree_and_registry_on_every_domains_first_problems() {
     let problems = common::first_problems(&dir, 3);
     let mut domains = std::collections::BTreeSet::new();
     for (domain_path, problem_path) in &problems {
-        let read = |path: &std::path::Path| std::fs::read_to_string(path).expect("readable");
-        let domain = parse_domain(&read(domain_path)).expect("parses");
-        let problem = parse_problem(&read(problem_path)).expect("parses");
-        let task = apf_pddl::ground::ground(&domain, &problem)
-            .expect("grounds")
-            .task;
+        let task = common::ground_files(domain_path, problem_path);
         let states = reachable(&task, 3000);
         let bytes = check(&task, &states)
             .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));

@@ -212,3 +212,13 @@ pub fn first_problems(dir: &Path, count: usize) -> Vec<(PathBuf, PathBuf)> {
     }
     problems
 }
+
+/// The grounded task of a benchmark domain and problem file.
+pub fn ground_files(domain: &Path, problem: &Path) -> apf_pddl::task::Task {
+    let read = |path: &Path| std::fs::read_to_string(path).expect("readable");
+    let domain = apf_pddl::parse_domain(&read(domain)).expect("parses");
+    let problem = apf_pddl::parse_problem(&read(problem)).expect("parses");
+    apf_pddl::ground::ground(&domain, &problem)
+        .expect("grounds")
+        .task
+}
