@@ -45,8 +45,10 @@ const CONDITIONS: [Condition; 3] = [
 ];
 
 fn problem_scenes(database: &GeometryDb) -> Vec<Scene> {
-    let mut paths: Vec<_> = std::fs::read_dir("problems")
-        .expect("problems/")
+    // The paper's scenes ship with the repository, wherever the example is run from.
+    let problems = concat!(env!("CARGO_MANIFEST_DIR"), "/problems");
+    let mut paths: Vec<_> = std::fs::read_dir(problems)
+        .expect("the repository's problems/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
         .collect();

@@ -257,8 +257,10 @@ fn calibration_table(calibration: &Calibration) -> String {
 }
 
 fn paper_scenes(database: &GeometryDb) -> Vec<(String, SceneGraph)> {
-    let mut paths: Vec<_> = std::fs::read_dir("problems")
-        .expect("problems/")
+    // The paper's scenes ship with the repository, wherever the example is run from.
+    let problems = concat!(env!("CARGO_MANIFEST_DIR"), "/problems");
+    let mut paths: Vec<_> = std::fs::read_dir(problems)
+        .expect("the repository's problems/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "pddl"))
         .collect();
