@@ -158,6 +158,44 @@ fn check(task: &Task, states: &[Vec<u64>]) -> Result<usize, TestCaseError> {
     Ok(registry.bytes_per_state())
 }
 
+/// The shortcuts from packed states equal the naive oracle on each packable state of `states`:
+/// a successor built from its parent's bins (`PackedEffects`) equals the successor's facts
+/// packed, and the values read off the bins give the tree the same operators as testing each.
+/// Returns how many successors were built from their parents' bins.
+fn check_packed_shortcuts(task: &Task, states: &[Vec<u64>]) -> Result<usize, TestCaseError> {
+    let domain = FiniteDomain::new(task);
+    let successors = Successors::new(task, &domain);
+    let packer = Packer::by_variables(task, &domain);
+    let effects = packer.effects(task);
+    let mut buffers = Expansion::default();
+    let (mut written, mut unpacked, mut values) = (Vec::new(), Vec::new(), Vec::new());
+    let mut parent = vec![0; packer.bins()];
+    let mut built = 0;
+    for state in states {
+        if packer.pack(state, &mut parent, &mut written).is_err() {
+            continue;
+        }
+        packer.unpack_values(&parent, &mut unpacked, &mut values);
+        prop_assert_eq!(&unpacked, state);
+        let applicable = naive(task, state);
+        let tree = successors.applicable_with(task, state, &values, &mut buffers);
+        prop_assert_eq!(tree, applicable.as_slice(), "in {:?}", task.describe(state));
+        for op in applicable {
+            let mut child = vec![0; packer.bins()];
+            if !effects.apply(op, &parent, &mut child) {
+                continue;
+            }
+            built += 1;
+            let facts = task.successor(&task.operators[op.index()], state);
+            let mut oracle = vec![0; packer.bins()];
+            let packed = packer.pack(&facts, &mut oracle, &mut written);
+            prop_assert!(packed.is_ok(), "{} from {:?}", op.0, task.describe(state));
+            prop_assert_eq!(&child, &oracle, "{} from {:?}", op.0, task.describe(state));
+        }
+    }
+    Ok(built)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(500))]
 
@@ -165,6 +203,7 @@ proptest! {
     fn tree_and_registry_on_reachable_states(task in task()) {
         let states = reachable(&task, 300);
         let bytes = check(&task, &states)?;
+        check_packed_shortcuts(&task, &states)?;
         // Reachable states of a task whose complements are kept never need the fallback.
         if task.mutex_groups.is_empty() {
             let packer = Packer::by_variables(&task, &FiniteDomain::new(&task));
@@ -182,6 +221,7 @@ proptest! {
         states.extend(reachable(&task, 20));
         states.extend(states.clone());
         check(&task, &states)?;
+        check_packed_shortcuts(&task, &states)?;
     }
 }
 
@@ -192,11 +232,17 @@ fn tree_and_registry_on_every_domains_first_problems() {
     };
     let problems = common::first_problems(&dir, 3);
     let mut domains = std::collections::BTreeSet::new();
+    let mut incremental = Vec::new();
     for (domain_path, problem_path) in &problems {
         let task = common::ground_files(domain_path, problem_path);
         let states = reachable(&task, 3000);
         let bytes = check(&task, &states)
             .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
+        let built = check_packed_shortcuts(&task, &states)
+            .unwrap_or_else(|error| panic!("{}: {error}", problem_path.display()));
+        if task.axioms.is_empty() && !task.has_conditional_effects() {
+            incremental.push((problem_path.clone(), built));
+        }
         // The registry kept the packed layout (no state broke a mutex group), and packing
         // never takes more room than one bit per fact.
         let bins = Packer::by_variables(&task, &FiniteDomain::new(&task)).bins();
@@ -205,4 +251,10 @@ fn tree_and_registry_on_every_domains_first_problems() {
         domains.insert(domain_path.parent().map(|p| p.to_path_buf()));
     }
     assert!(domains.len() >= 16, "only {} domains", domains.len());
+    // Most STRIPS successors are built from their parents' bins (no test above is vacuous).
+    let with_shortcut = incremental.iter().filter(|(_, built)| *built > 0).count();
+    assert!(
+        2 * with_shortcut > incremental.len(),
+        "successors built from bins: {incremental:?}"
+    );
 }

@@ -20,17 +20,18 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
     let mut queue = VecDeque::from([root]);
     let mut buffers = Expansion::default();
     let mut state = Vec::new();
+    let mut values = Vec::new();
     while let Some(id) = queue.pop_front() {
         if let Some(outcome) = watch.check(depth[id.index()], &space.statistics) {
             return space.failed(outcome);
         }
-        space.load(id, &mut state);
+        space.load(id, &mut state, &mut values);
         space.statistics.expanded += 1;
         let found = space
             .successors
-            .expand(task, &state, &mut buffers, |op, next| {
+            .expand(task, &state, &values, &mut buffers, |op, next| {
                 space.statistics.generated += 1;
-                let (child, new) = space.registry.insert(next);
+                let (child, new) = space.registry.insert_successor(id, op, next);
                 if !new {
                     return ControlFlow::Continue(());
                 }

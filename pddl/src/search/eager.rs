@@ -72,6 +72,7 @@ pub fn search(
     let mut best = key;
     let mut buffers = Expansion::default();
     let mut state = Vec::new();
+    let mut values = Vec::new();
     while let Some(Reverse((key, tie, _, id))) = open.pop() {
         // Skip duplicates of expanded states and entries a cheaper path has made stale.
         if closed[id.index()] || (key, tie) != order.key(g[id.index()], h_cache[id.index()]) {
@@ -81,7 +82,7 @@ pub fn search(
         if let Some(outcome) = watch.check(best, &space.statistics) {
             return space.failed(outcome);
         }
-        if space.load(id, &mut state) {
+        if space.load(id, &mut state, &mut values) {
             return space.solved(id);
         }
         closed[id.index()] = true;
@@ -89,9 +90,9 @@ pub fn search(
         let parent_g = g[id.index()];
         let _ = space
             .successors
-            .expand(task, &state, &mut buffers, |op, next| {
+            .expand(task, &state, &values, &mut buffers, |op, next| {
                 space.statistics.generated += 1;
-                let (child, new) = space.registry.insert(next);
+                let (child, new) = space.registry.insert_successor(id, op, next);
                 if new {
                     g.push(UNSEEN);
                     h_cache.push(UNSEEN);

@@ -136,7 +136,7 @@ pub fn search(
         next.extend_from_slice(&parent_state);
         task.apply_into(&task.operators[op.index()], &parent_state, &mut next);
         space.statistics.generated += 1;
-        let (child, new) = space.registry.insert(&next);
+        let (child, new) = space.registry.insert_successor(parent, op, &next);
         if new {
             space.parents.push((parent, op));
             closed.push(false);

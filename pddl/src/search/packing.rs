@@ -13,7 +13,7 @@
 //! [`Packer::plain`], one bit per fact, which [`Packer::new`] also picks where packing would
 //! save no bin. No state a search reaches in a grounded task breaks them; hand-built tasks may.
 
-use crate::task::{holds, FactId, Task};
+use crate::task::{holds, FactId, Operator, OperatorId, Task};
 use crate::translate::FiniteDomain;
 
 /// Where a fact's value goes in a packed state.
@@ -52,6 +52,12 @@ pub struct Packer {
     /// Per variable from its field's `codes`: the fact of each code ([`NONE`] for code 0 of
     /// a variable that may have no fact true, "none of those").
     by_code: Vec<u32>,
+    /// Parallel to `by_code`: the value the successor generator knows the code by (the fact's
+    /// place in its variable, or the variable's number of facts for "none of those").
+    value_by_code: Vec<u32>,
+    /// How many of the fields are `FiniteDomain`'s variables (the rest: complements stored
+    /// as binary variables).
+    domain_variables: usize,
     /// Complements rebuilt on unpacking: `(f, not_f)`.
     rebuilt: Vec<(FactId, FactId)>,
     always_valued: usize,
@@ -100,7 +106,9 @@ impl Packer {
                 variables.push((vec![not_fact], true));
             }
         }
-        Packer::from_variables(task.facts.len(), variables, rebuilt)
+        let mut packer = Packer::from_variables(task.facts.len(), variables, rebuilt);
+        packer.domain_variables = domain.variables.len();
+        packer
     }
 
     /// One bit per fact, the state's words copied; packs every state.
@@ -109,6 +117,8 @@ impl Packer {
             slots: Vec::new(),
             fields: Vec::new(),
             by_code: Vec::new(),
+            value_by_code: Vec::new(),
+            domain_variables: 0,
             rebuilt: Vec::new(),
             always_valued: 0,
             bins: 2 * facts.div_ceil(64).max(1),
@@ -140,6 +150,7 @@ impl Packer {
         ];
         let mut fields = Vec::with_capacity(variables.len());
         let mut by_code = Vec::new();
+        let mut value_by_code = Vec::new();
         let mut always_valued = 0;
         for (variable, ((members, may_be_none), (&width, &(word, shift)))) in variables
             .into_iter()
@@ -166,15 +177,19 @@ impl Packer {
             });
             if may_be_none {
                 by_code.push(NONE);
+                value_by_code.push(members.len() as u32);
             } else {
                 always_valued += 1;
             }
             by_code.extend(members.iter().map(|fact| fact.0));
+            value_by_code.extend(0..members.len() as u32);
         }
         Packer {
             slots,
             fields,
             by_code,
+            value_by_code,
+            domain_variables: 0,
             rebuilt,
             always_valued,
             bins: bins.max(1),
@@ -208,30 +223,25 @@ impl Packer {
             return Ok(());
         }
         packed.fill(0);
-        written.clear();
-        written.resize(self.fields.len().div_ceil(64), 0);
-        let mut valued = 0;
-        for (word_index, &word) in state.iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let fact = word_index * 64 + bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let Some(slot) = self.slots.get(fact) else {
-                    break;
-                };
-                if slot.variable == REBUILT {
-                    continue;
-                }
-                let variable = slot.variable as usize;
+        let valued = if self.fields.len() <= 64 {
+            // Most tasks have at most 64 variables: their record fits one register.
+            let mut seen = 0u64;
+            self.pack_facts(state, packed, |variable| {
+                let mark = 1u64 << variable;
+                let first = seen & mark == 0;
+                seen |= mark;
+                first
+            })?
+        } else {
+            written.clear();
+            written.resize(self.fields.len().div_ceil(64), 0);
+            self.pack_facts(state, packed, |variable| {
                 let mark = 1u64 << (variable % 64);
-                if written[variable / 64] & mark != 0 {
-                    return Err(Unpackable);
-                }
+                let first = written[variable / 64] & mark == 0;
                 written[variable / 64] |= mark;
-                valued += (slot.word >> 31) as usize;
-                packed[(slot.word & !ALWAYS_VALUED) as usize] |= slot.bits;
-            }
-        }
+                first
+            })?
+        };
         // Each variable was set at most once, so the count says whether all were.
         if valued != self.always_valued {
             return Err(Unpackable);
@@ -244,8 +254,63 @@ impl Packer {
         Ok(())
     }
 
+    /// ORs each true fact's code into `packed`; `first(variable)` records the variable and says
+    /// whether it was not set before. Returns how many always-valued variables were set.
+    #[inline(always)]
+    fn pack_facts(
+        &self,
+        state: &[u64],
+        packed: &mut [Bin],
+        mut first: impl FnMut(usize) -> bool,
+    ) -> Result<usize, Unpackable> {
+        let mut valued = 0;
+        for (word_index, &word) in state.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let fact = word_index * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let Some(slot) = self.slots.get(fact) else {
+                    break;
+                };
+                if slot.variable == REBUILT {
+                    continue;
+                }
+                if !first(slot.variable as usize) {
+                    return Err(Unpackable);
+                }
+                valued += (slot.word >> 31) as usize;
+                packed[(slot.word & !ALWAYS_VALUED) as usize] |= slot.bits;
+            }
+        }
+        Ok(valued)
+    }
+
     /// Writes the state `packed` holds into `state`, one bit per fact.
     pub fn unpack(&self, packed: &[Bin], state: &mut Vec<u64>) {
+        self.unpack_with(packed, state, |_, _| {});
+    }
+
+    /// [`Packer::unpack`], and each `FiniteDomain` variable's value into `values` as the
+    /// successor generator numbers them, read off the fields at once; `values` is left empty
+    /// for the plain layout (which has no fields).
+    pub fn unpack_values(&self, packed: &[Bin], state: &mut Vec<u64>, values: &mut Vec<u32>) {
+        values.clear();
+        let known = self.domain_variables;
+        self.unpack_with(packed, state, |variable, code| {
+            if variable < known {
+                values.push(self.value_by_code[code]);
+            }
+        });
+    }
+
+    /// Unpacks, telling `record` each field's variable and its code's place in `by_code`.
+    #[inline(always)]
+    fn unpack_with(
+        &self,
+        packed: &[Bin],
+        state: &mut Vec<u64>,
+        mut record: impl FnMut(usize, usize),
+    ) {
         state.clear();
         if self.plain {
             state.extend(
@@ -256,9 +321,11 @@ impl Packer {
             return;
         }
         state.resize(self.facts.div_ceil(64).max(1), 0);
-        for field in &self.fields {
+        for (variable, field) in self.fields.iter().enumerate() {
             let code = packed[field.word as usize] >> field.shift & field.mask;
-            let fact = self.by_code[field.codes as usize + code as usize];
+            let at = field.codes as usize + code as usize;
+            record(variable, at);
+            let fact = self.by_code[at];
             if fact != NONE {
                 state[fact as usize / 64] |= 1 << (fact % 64);
             }
@@ -268,6 +335,129 @@ impl Packer {
                 state[not_fact.index() / 64] |= 1 << (not_fact.index() % 64);
             }
         }
+    }
+}
+
+/// Operators' effects on packed states, where they are known without the state: Fast
+/// Downward's way of generating a successor, the parent's bins with the effect variables'
+/// fields set, instead of packing the successor's facts anew.
+#[derive(Clone, Debug, Default)]
+pub struct PackedEffects {
+    /// Per operator: its range of `writes`, or `start == u32::MAX` where the effect is not
+    /// known statically (the successor must be packed from its facts).
+    ranges: Vec<(u32, u32)>,
+    /// `(bin, field mask, new code)`, mask and code shifted into place.
+    writes: Vec<(u32, Bin, Bin)>,
+}
+
+const UNKNOWN: u32 = u32::MAX;
+
+impl PackedEffects {
+    /// Writes the successor of `parent` by operator `op` into `child` (both `bins()` long);
+    /// false (and `child` untouched) where `op`'s effect is not known statically.
+    #[inline]
+    pub fn apply(&self, op: OperatorId, parent: &[Bin], child: &mut [Bin]) -> bool {
+        let Some(&(start, end)) = self.ranges.get(op.index()) else {
+            return false;
+        };
+        if start == UNKNOWN {
+            return false;
+        }
+        child.copy_from_slice(parent);
+        for &(bin, mask, code) in &self.writes[start as usize..end as usize] {
+            let bin = &mut child[bin as usize];
+            *bin = *bin & !mask | code;
+        }
+        true
+    }
+}
+
+impl Packer {
+    /// Each operator's effect on states packed by this layout, where the operator's
+    /// precondition (or a variable of one fact) says every effect variable's value before, so
+    /// its value after is known, and that value keeps the mutex groups. None for the plain
+    /// layout (a copy is all packing costs there), nor for tasks with axioms (derived facts
+    /// change with the state).
+    pub fn effects(&self, task: &Task) -> PackedEffects {
+        if self.plain || !task.axioms.is_empty() {
+            return PackedEffects::default();
+        }
+        let mut effects = PackedEffects::default();
+        for op in &task.operators {
+            let start = effects.writes.len() as u32;
+            if self.operator_effect(op, &mut effects.writes) {
+                effects.ranges.push((start, effects.writes.len() as u32));
+            } else {
+                effects.writes.truncate(start as usize);
+                effects.ranges.push((UNKNOWN, UNKNOWN));
+            }
+        }
+        effects
+    }
+
+    /// Pushes `op`'s writes; false where its effect on some variable depends on the state.
+    fn operator_effect(&self, op: &Operator, writes: &mut Vec<(u32, Bin, Bin)>) -> bool {
+        if !op.conditional.is_empty() {
+            return false;
+        }
+        let mut touched: Vec<u32> = op
+            .add
+            .iter()
+            .chain(&op.delete)
+            .map(|fact| self.slots[fact.index()].variable)
+            .filter(|&variable| variable != REBUILT)
+            .collect();
+        touched.sort_unstable();
+        touched.dedup();
+        for variable in touched {
+            let of_variable = |facts: &[FactId]| -> Vec<FactId> {
+                facts
+                    .iter()
+                    .copied()
+                    .filter(|fact| self.slots[fact.index()].variable == variable)
+                    .collect()
+            };
+            let field = self.fields[variable as usize];
+            let members = self.members(variable);
+            let before = of_variable(&op.precondition);
+            // Which of the variable's facts hold before: the precondition's, or for a variable
+            // of one fact either way (deleting and adding then decide alone).
+            let mut after: Vec<FactId> = match (before.len(), members.len()) {
+                (1, _) => before,
+                (0, 1) => Vec::new(),
+                _ => return false,
+            };
+            let deleted = of_variable(&op.delete);
+            let added = of_variable(&op.add);
+            if members.len() == 1 && deleted.is_empty() && added.is_empty() {
+                continue;
+            }
+            after.retain(|fact| !deleted.contains(fact));
+            for fact in added {
+                if !after.contains(&fact) {
+                    after.push(fact);
+                }
+            }
+            let code = match after.as_slice() {
+                [fact] => self.slots[fact.index()].bits >> field.shift,
+                // "None of those": code 0, where the variable may have no value.
+                [] if self.by_code[field.codes as usize] == NONE => 0,
+                _ => return false,
+            };
+            writes.push((field.word, field.mask << field.shift, code << field.shift));
+        }
+        true
+    }
+
+    /// The facts of `variable`, by code.
+    fn members(&self, variable: u32) -> &[u32] {
+        let field = self.fields[variable as usize];
+        let end = self
+            .fields
+            .get(variable as usize + 1)
+            .map_or(self.by_code.len(), |next| next.codes as usize);
+        let codes = &self.by_code[field.codes as usize..end];
+        codes.strip_prefix(&[NONE]).unwrap_or(codes)
     }
 }
 

@@ -1,16 +1,19 @@
 //! The state registry: every state stored once, packed ([`packing`](super::packing)), in one
 //! flat buffer, and known by its id.
 
-use super::packing::{Bin, Packer};
+use super::packing::{Bin, PackedEffects, Packer};
+use crate::task::{OperatorId, Task};
 use hashbrown::HashTable;
 use rustc_hash::FxHasher;
-use std::hash::{Hash, Hasher};
+use std::hash::Hasher;
 
 pub use crate::task::StateId;
 
 /// States packed into a fixed number of bins, stored contiguously and deduplicated.
 pub struct StateRegistry {
     packer: Packer,
+    /// The operators' effects on packed states, for [`StateRegistry::insert_successor`].
+    effects: PackedEffects,
     bins: usize,
     buffer: Vec<Bin>,
     table: HashTable<u32>,
@@ -19,10 +22,23 @@ pub struct StateRegistry {
     written: Vec<u64>,
 }
 
+/// Hashes the bins two at a time as words: a packed state is a few bins, and hashing them as
+/// bytes costs more than the lookup it serves.
 fn hash(state: &[Bin]) -> u64 {
     let mut hasher = FxHasher::default();
-    state.hash(&mut hasher);
+    let mut pairs = state.chunks_exact(2);
+    for pair in &mut pairs {
+        hasher.write_u64(u64::from(pair[0]) | u64::from(pair[1]) << Bin::BITS);
+    }
+    for &bin in pairs.remainder() {
+        hasher.write_u32(bin);
+    }
     hasher.finish()
+}
+
+/// Compares bin by bin: for states of a few bins a library `memcmp` call costs more than it saves.
+fn same(a: &[Bin], b: &[Bin]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y)
 }
 
 impl StateRegistry {
@@ -31,11 +47,22 @@ impl StateRegistry {
         let bins = packer.bins();
         StateRegistry {
             packer,
+            effects: PackedEffects::default(),
             bins,
             buffer: Vec::new(),
             table: HashTable::new(),
             packed: vec![0; bins],
             written: Vec::new(),
+        }
+    }
+
+    /// A registry for `task`'s states that builds successors from their parents' bins
+    /// ([`PackedEffects`]) where the operator's effect allows.
+    pub fn for_task(task: &Task, packer: Packer) -> Self {
+        let effects = packer.effects(task);
+        StateRegistry {
+            effects,
+            ..StateRegistry::new(packer)
         }
     }
 
@@ -59,6 +86,14 @@ impl StateRegistry {
         self.packer.unpack(self.packed(id.index()), state);
     }
 
+    /// [`StateRegistry::unpack`], and each variable's value for
+    /// [`Successors::expand`](super::successors::Successors::expand) (left empty where the
+    /// states are stored plainly).
+    pub fn unpack_values(&self, id: StateId, state: &mut Vec<u64>, values: &mut Vec<u32>) {
+        self.packer
+            .unpack_values(self.packed(id.index()), state, values);
+    }
+
     /// The state with id `id`, one bit per fact.
     pub fn state(&self, id: StateId) -> Vec<u64> {
         let mut state = Vec::new();
@@ -68,6 +103,25 @@ impl StateRegistry {
 
     fn packed(&self, index: usize) -> &[Bin] {
         &self.buffer[index * self.bins..(index + 1) * self.bins]
+    }
+
+    /// The id of `state` (one bit per fact), the successor of state `parent` by operator
+    /// `op`, registering it if new; the flag says whether it was new. The same as
+    /// [`StateRegistry::insert`], but where `op`'s effect on packed states is known the
+    /// successor is built from its parent's bins.
+    pub fn insert_successor(
+        &mut self,
+        parent: StateId,
+        op: OperatorId,
+        state: &[u64],
+    ) -> (StateId, bool) {
+        let index = parent.index();
+        let from = &self.buffer[index * self.bins..(index + 1) * self.bins];
+        if self.effects.apply(op, from, &mut self.packed) {
+            self.find_or_add()
+        } else {
+            self.insert(state)
+        }
     }
 
     /// The id of `state` (one bit per fact), registering it if new; the flag says whether it
@@ -83,11 +137,19 @@ impl StateRegistry {
             let packed = self.packer.pack(state, &mut self.packed, &mut self.written);
             debug_assert!(packed.is_ok(), "the plain layout packs every state");
         }
+        self.find_or_add()
+    }
+
+    /// The id of the state in `self.packed`, registering it if new.
+    fn find_or_add(&mut self) -> (StateId, bool) {
         let bins = self.bins;
         let hash_value = hash(&self.packed);
         let (buffer, packed) = (&self.buffer, &self.packed);
         if let Some(&id) = self.table.find(hash_value, |&id| {
-            &buffer[id as usize * bins..(id as usize + 1) * bins] == packed.as_slice()
+            same(
+                &buffer[id as usize * bins..(id as usize + 1) * bins],
+                packed,
+            )
         }) {
             return (StateId(id), false);
         }
@@ -103,6 +165,8 @@ impl StateRegistry {
     /// Stores every registered state anew with `packer`; ids stay.
     fn repack(&mut self, packer: Packer) {
         let old = std::mem::replace(&mut self.packer, packer);
+        // Plain states are copies; no effect is applied to their bins.
+        self.effects = PackedEffects::default();
         let old_bins = self.bins;
         self.bins = self.packer.bins();
         let stored = std::mem::take(&mut self.buffer);

@@ -22,7 +22,7 @@ impl<'t> Space<'t> {
     /// A space holding the initial state only.
     pub fn new(task: &'t Task) -> Self {
         let domain = FiniteDomain::new(task);
-        let mut registry = StateRegistry::new(Packer::new(task, &domain));
+        let mut registry = StateRegistry::for_task(task, Packer::new(task, &domain));
         let (root, _) = registry.insert(&task.initial_state());
         Space {
             task,
@@ -34,10 +34,11 @@ impl<'t> Space<'t> {
         }
     }
 
-    /// Unpacks state `id` into `state` (reused across expansions, so expanding allocates
-    /// nothing); returns whether it satisfies the goal.
-    pub fn load(&self, id: StateId, state: &mut Vec<u64>) -> bool {
-        self.registry.unpack(id, state);
+    /// Unpacks state `id` into `state` and its variables' values into `values` (both reused
+    /// across expansions, so expanding allocates nothing); returns whether it satisfies the
+    /// goal.
+    pub fn load(&self, id: StateId, state: &mut Vec<u64>, values: &mut Vec<u32>) -> bool {
+        self.registry.unpack_values(id, state, values);
         self.task.is_goal(state)
     }
 

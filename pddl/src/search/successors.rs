@@ -178,17 +178,35 @@ impl Successors {
         state: &[u64],
         buffers: &'b mut Expansion,
     ) -> &'b [OperatorId] {
+        self.applicable_with(task, state, &[], buffers)
+    }
+
+    /// [`Successors::applicable`] where `values` are `state`'s variables' values already (as
+    /// [`StateRegistry::unpack_values`](super::registry::StateRegistry::unpack_values) gives
+    /// them), or empty: then they are read off `state`.
+    pub fn applicable_with<'b>(
+        &self,
+        task: &Task,
+        state: &[u64],
+        values: &[u32],
+        buffers: &'b mut Expansion,
+    ) -> &'b [OperatorId] {
         let out = &mut buffers.applicable;
         out.clear();
-        if !self.read_values(state, &mut buffers.values) {
-            out.extend(
-                (0..task.operators.len() as u32)
-                    .map(OperatorId)
-                    .filter(|op| task.is_applicable(&task.operators[op.index()], state)),
-            );
-            return out;
-        }
-        let values = &buffers.values;
+        let values = if values.is_empty() {
+            if !self.read_values(state, &mut buffers.values) {
+                out.extend(
+                    (0..task.operators.len() as u32)
+                        .map(OperatorId)
+                        .filter(|op| task.is_applicable(&task.operators[op.index()], state)),
+                );
+                return out;
+            }
+            &buffers.values
+        } else {
+            debug_assert_eq!(values.len(), self.none.len());
+            values
+        };
         let stack = &mut buffers.stack;
         stack.clear();
         if self.root == NO_NODE {
@@ -278,15 +296,16 @@ impl Successors {
     }
 
     /// Calls `visit(operator, successor)` for every operator applicable in `state`, in id order,
-    /// until `visit` breaks.
+    /// until `visit` breaks; `values` as for [`Successors::applicable_with`].
     pub fn expand<B>(
         &self,
         task: &Task,
         state: &[u64],
+        values: &[u32],
         buffers: &mut Expansion,
         mut visit: impl FnMut(OperatorId, &[u64]) -> ControlFlow<B>,
     ) -> ControlFlow<B> {
-        self.applicable(task, state, buffers);
+        self.applicable_with(task, state, values, buffers);
         let applicable = std::mem::take(&mut buffers.applicable);
         let mut flow = ControlFlow::Continue(());
         for &op in &applicable {
