@@ -46,6 +46,10 @@ impl Heuristic for Scripted<'_> {
         self.evaluate(state)
     }
 
+    fn follows_transitions(&self) -> bool {
+        true
+    }
+
     fn notify_transition(&mut self, _: StateId, _: OperatorId, child: StateId, _: &[u64]) {
         if self.evaluated.contains(&child) {
             self.late_notifications.push(child);

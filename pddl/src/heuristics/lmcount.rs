@@ -93,6 +93,10 @@ impl Heuristic for LmCount<'_> {
         self.status.notify_initial(&self.graph, id, state);
     }
 
+    fn follows_transitions(&self) -> bool {
+        true
+    }
+
     fn notify_transition(
         &mut self,
         parent: StateId,

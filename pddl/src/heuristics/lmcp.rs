@@ -320,6 +320,10 @@ impl Heuristic for LmCostPartitioning<'_> {
         self.status.notify_initial(graph, id, state);
     }
 
+    fn follows_transitions(&self) -> bool {
+        true
+    }
+
     fn notify_transition(
         &mut self,
         parent: StateId,

@@ -65,6 +65,12 @@ pub trait Heuristic {
         let _ = (parent, op, child, child_state);
     }
 
+    /// Whether [`Heuristic::notify_transition`] does anything (path-dependent heuristics):
+    /// where not, a search need not work out the facts of a successor it has seen before.
+    fn follows_transitions(&self) -> bool {
+        false
+    }
+
     /// Operators the last evaluation recommends (applicable in that state); empty for most.
     fn preferred_operators(&self) -> &[OperatorId] {
         &[]

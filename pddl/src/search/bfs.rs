@@ -29,15 +29,15 @@ pub fn search(task: &Task, limits: &mut Limits<'_>) -> SearchResult {
         space.statistics.expanded += 1;
         let found = space
             .successors
-            .expand(task, &state, &values, &mut buffers, |op, next| {
+            .expand(task, &state, &values, &mut buffers, |successor| {
                 space.statistics.generated += 1;
-                let (child, new) = space.registry.insert_successor(id, op, next);
+                let (child, new) = space.registry.insert_successor(id, successor);
                 if !new {
                     return ControlFlow::Continue(());
                 }
-                space.parents.push((id, op));
+                space.parents.push((id, successor.op()));
                 depth.push(depth[id.index()] + 1);
-                if task.is_goal(next) {
+                if task.is_goal(successor.facts()) {
                     return ControlFlow::Break(child);
                 }
                 queue.push_back(child);

@@ -71,6 +71,7 @@ pub fn search(
     open.push(Reverse((key, tie, sequence, root)));
     let mut best = key;
     let mut buffers = Expansion::default();
+    let follows = heuristic.follows_transitions();
     let mut state = Vec::new();
     let mut values = Vec::new();
     while let Some(Reverse((key, tie, _, id))) = open.pop() {
@@ -90,16 +91,19 @@ pub fn search(
         let parent_g = g[id.index()];
         let _ = space
             .successors
-            .expand(task, &state, &values, &mut buffers, |op, next| {
+            .expand(task, &state, &values, &mut buffers, |successor| {
+                let op = successor.op();
                 space.statistics.generated += 1;
-                let (child, new) = space.registry.insert_successor(id, op, next);
+                let (child, new) = space.registry.insert_successor(id, successor);
                 if new {
                     g.push(UNSEEN);
                     h_cache.push(UNSEEN);
                     closed.push(false);
                     space.parents.push((id, op));
                 }
-                heuristic.notify_transition(id, op, child, next);
+                if follows {
+                    heuristic.notify_transition(id, op, child, successor.facts());
+                }
                 if !new && !order.reopens() {
                     return ControlFlow::Continue(());
                 }
@@ -109,8 +113,9 @@ pub fn search(
                 }
                 if h_cache[child.index()] == UNSEEN {
                     space.statistics.evaluated += 1;
-                    h_cache[child.index()] =
-                        heuristic.evaluate_state(child, next).unwrap_or_else(|| {
+                    h_cache[child.index()] = heuristic
+                        .evaluate_state(child, successor.facts())
+                        .unwrap_or_else(|| {
                             space.statistics.dead_ends += 1;
                             DEAD_END
                         });

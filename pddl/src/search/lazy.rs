@@ -13,7 +13,7 @@
 //! h_FF and landmark count this is LAMA's first iteration (`lama-first`).
 
 use super::space::Space;
-use super::successors::Expansion;
+use super::successors::{Expansion, Successor};
 use super::{Limits, Outcome, SearchResult, Watch};
 use crate::heuristics::Heuristic;
 use crate::task::{OperatorId, StateId, Task};
@@ -132,11 +132,9 @@ pub fn search(
             space.registry.unpack(parent, &mut parent_state);
             unpacked = Some(parent);
         }
-        next.clear();
-        next.extend_from_slice(&parent_state);
-        task.apply_into(&task.operators[op.index()], &parent_state, &mut next);
         space.statistics.generated += 1;
-        let (child, new) = space.registry.insert_successor(parent, op, &next);
+        let mut successor = Successor::new(task, &parent_state, op, &mut next);
+        let (child, new) = space.registry.insert_successor(parent, &mut successor);
         if new {
             space.parents.push((parent, op));
             closed.push(false);
@@ -146,6 +144,8 @@ pub fn search(
         if closed[child.index()] {
             continue;
         }
+        // The successor's facts, for the evaluators and as the state expanded next.
+        successor.facts();
         for evaluator in evaluators.iter_mut() {
             evaluator.notify_transition(parent, op, child, &next);
         }

@@ -2,10 +2,11 @@
 //! flat buffer, and known by its id.
 
 use super::packing::{Bin, PackedEffects, Packer};
-use crate::task::{OperatorId, Task};
+use super::successors::Successor;
+use crate::task::Task;
+use foldhash::fast::FixedState;
 use hashbrown::HashTable;
-use rustc_hash::FxHasher;
-use std::hash::Hasher;
+use std::hash::{BuildHasher, Hasher};
 
 pub use crate::task::StateId;
 
@@ -22,10 +23,10 @@ pub struct StateRegistry {
     written: Vec<u64>,
 }
 
-/// Hashes the bins two at a time as words: a packed state is a few bins, and hashing them as
-/// bytes costs more than the lookup it serves.
+/// Hashes the bins two at a time as words (foldhash, deterministic): a packed state is a few
+/// bins, and hashing them as bytes costs more than the lookup it serves.
 fn hash(state: &[Bin]) -> u64 {
-    let mut hasher = FxHasher::default();
+    let mut hasher = FixedState::default().build_hasher();
     let mut pairs = state.chunks_exact(2);
     for pair in &mut pairs {
         hasher.write_u64(u64::from(pair[0]) | u64::from(pair[1]) << Bin::BITS);
@@ -105,22 +106,21 @@ impl StateRegistry {
         &self.buffer[index * self.bins..(index + 1) * self.bins]
     }
 
-    /// The id of `state` (one bit per fact), the successor of state `parent` by operator
-    /// `op`, registering it if new; the flag says whether it was new. The same as
-    /// [`StateRegistry::insert`], but where `op`'s effect on packed states is known the
-    /// successor is built from its parent's bins.
+    /// The id of `successor`, a successor of state `parent`, registering it if new; the flag
+    /// says whether it was new. The same as [`StateRegistry::insert`] of its facts, but where
+    /// the operator's effect on packed states is known the successor is built from its
+    /// parent's bins and its facts are not worked out.
     pub fn insert_successor(
         &mut self,
         parent: StateId,
-        op: OperatorId,
-        state: &[u64],
+        successor: &mut Successor<'_>,
     ) -> (StateId, bool) {
         let index = parent.index();
         let from = &self.buffer[index * self.bins..(index + 1) * self.bins];
-        if self.effects.apply(op, from, &mut self.packed) {
+        if self.effects.apply(successor.op(), from, &mut self.packed) {
             self.find_or_add()
         } else {
-            self.insert(state)
+            self.insert(successor.facts())
         }
     }
 

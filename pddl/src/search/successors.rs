@@ -295,30 +295,68 @@ impl Successors {
         true
     }
 
-    /// Calls `visit(operator, successor)` for every operator applicable in `state`, in id order,
-    /// until `visit` breaks; `values` as for [`Successors::applicable_with`].
+    /// Calls `visit(successor)` for every operator applicable in `state`, in id order, until
+    /// `visit` breaks; `values` as for [`Successors::applicable_with`].
     pub fn expand<B>(
         &self,
         task: &Task,
         state: &[u64],
         values: &[u32],
         buffers: &mut Expansion,
-        mut visit: impl FnMut(OperatorId, &[u64]) -> ControlFlow<B>,
+        mut visit: impl FnMut(&mut Successor<'_>) -> ControlFlow<B>,
     ) -> ControlFlow<B> {
         self.applicable_with(task, state, values, buffers);
         let applicable = std::mem::take(&mut buffers.applicable);
         let mut flow = ControlFlow::Continue(());
         for &op in &applicable {
-            buffers.next.clear();
-            buffers.next.extend_from_slice(state);
-            task.apply_into(&task.operators[op.index()], state, &mut buffers.next);
-            flow = visit(op, &buffers.next);
+            flow = visit(&mut Successor::new(task, state, op, &mut buffers.next));
             if flow.is_break() {
                 break;
             }
         }
         buffers.applicable = applicable;
         flow
+    }
+}
+
+/// The successor of a state by an operator, its facts worked out only when asked for: most
+/// successors a search generates are duplicates, which the registry finds from the parent's
+/// packed bins alone ([`StateRegistry::insert_successor`](super::registry::StateRegistry::insert_successor)).
+pub struct Successor<'a> {
+    task: &'a Task,
+    parent: &'a [u64],
+    op: OperatorId,
+    next: &'a mut Vec<u64>,
+    applied: bool,
+}
+
+impl<'a> Successor<'a> {
+    /// The successor of `parent` (one bit per fact) by `op`; `next` holds its facts once asked.
+    pub fn new(task: &'a Task, parent: &'a [u64], op: OperatorId, next: &'a mut Vec<u64>) -> Self {
+        Successor {
+            task,
+            parent,
+            op,
+            next,
+            applied: false,
+        }
+    }
+
+    /// The operator.
+    pub fn op(&self) -> OperatorId {
+        self.op
+    }
+
+    /// The successor's facts, one bit per fact.
+    pub fn facts(&mut self) -> &[u64] {
+        if !self.applied {
+            self.next.clear();
+            self.next.extend_from_slice(self.parent);
+            let operator = &self.task.operators[self.op.index()];
+            self.task.apply_into(operator, self.parent, self.next);
+            self.applied = true;
+        }
+        self.next
     }
 }
 
