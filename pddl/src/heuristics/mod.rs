@@ -54,7 +54,9 @@ pub trait Heuristic {
         let _ = (id, state);
     }
 
-    /// The search generated `child` (`child_state`) from `parent` by `op`.
+    /// The search generated `child` (`child_state`) from `parent` by `op`. A heuristic that
+    /// overrides this must also answer true to [`Heuristic::follows_transitions`]: searches
+    /// that need a successor's facts for nothing else skip the call otherwise.
     fn notify_transition(
         &mut self,
         parent: StateId,
