@@ -118,6 +118,9 @@ pub struct Belief {
     searched: Vec<ClassKey>,
     /// When the current run must stop, and whether it had to.
     deadline: Deadline,
+    /// Whether every particle's likelihood is its score against the current observation:
+    /// then a measurement need only score the graphs that entered since.
+    measured: bool,
 }
 
 impl Belief {
@@ -146,6 +149,7 @@ impl Belief {
             history: Vec::new(),
             searched: Vec::new(),
             deadline: Deadline::default(),
+            measured: false,
         };
         let start = Instant::now();
         let structures: Vec<Structure> = match enumerate(
@@ -515,6 +519,7 @@ impl Belief {
     /// that become the same class merge.
     pub fn predict(&mut self, action: &Action, spread: f64) {
         self.converged = None;
+        self.measured = false;
         let mut merged: Vec<GraphBelief> = Vec::new();
         for graph in std::mem::take(&mut self.graphs) {
             let after = predict_structure(&graph.structure, action);
@@ -594,6 +599,7 @@ impl Belief {
         self.likelihood =
             Likelihood::new(self.config.likelihood, observation, &self.model.renderer)?;
         self.points = ObservedPoints::new(self.likelihood.observation(), &self.model);
+        self.measured = false;
         self.iteration = 1;
         self.pending = AFTER_OBSERVATION;
         self.searched.clear();
@@ -684,6 +690,7 @@ impl Belief {
             if self.graphs.is_empty() {
                 let structures = self.sample_structures();
                 self.add_graphs(structures, self.config.particles_per_graph);
+                self.measured = false;
             }
             return;
         }
@@ -808,7 +815,13 @@ impl Belief {
 
     /// Renders and scores every particle (in parallel), then each graph's evidence.
     fn measure(&mut self) {
-        for graph in &mut self.graphs {
+        self.measure_from(0);
+    }
+
+    /// Renders and scores the particles of the graphs from index `first` on (in parallel),
+    /// then their evidence; the temperature is measured again over all graphs.
+    fn measure_from(&mut self, first: usize) {
+        for graph in &mut self.graphs[first..] {
             score_particles(
                 &self.model,
                 &self.likelihood,
@@ -820,6 +833,7 @@ impl Belief {
         if self.config.temperature.is_none() {
             self.temperature = self.measured_temperature();
         }
+        self.measured = true;
     }
 
     /// The correlation factor of the most likely graph's best particle's residual.
@@ -985,9 +999,12 @@ impl Belief {
         for index in retire {
             self.graphs.swap_remove(index);
         }
+        let first = self.graphs.len();
         self.add_graphs(proposals, self.config.particles_per_graph);
-        // Proposals enter unmeasured; measure them now so resampling can weigh them.
-        self.measure();
+        // Proposals enter unmeasured; measure them now so resampling can weigh them. The
+        // incumbents were measured at the end of the last iteration: scoring them again would
+        // give the same numbers at the cost of a second iteration's renders.
+        self.measure_from(if self.measured { first } else { 0 });
     }
 
     /// The convergence test, from the last recorded estimate when it is current.
