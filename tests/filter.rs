@@ -234,7 +234,7 @@ fn known_objects_of_a_scene_are_its_objects() {
 }
 
 #[test]
-fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
+fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
     let database = GeometryDb::bundled();
     let camera = Camera::kinect_pr2();
     let truth = RandomScene {
@@ -283,4 +283,21 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc() {
     assert!(estimate
         .structure
         .is_plausible(&belief.model().objects, &database));
+    // MCMC measures only its proposals: every incumbent's stored likelihood must be what
+    // scoring it afresh gives, or resampling weighs stale numbers.
+    for _ in 0..3 {
+        belief.iterate();
+        for graph in belief.graphs() {
+            let mut fresh = graph.particles.clone();
+            apf::filter::refine::score_particles(
+                belief.model(),
+                belief.likelihood(),
+                &graph.structure,
+                &mut fresh,
+            );
+            for (kept, scored) in graph.particles.iter().zip(&fresh) {
+                assert_eq!(kept.log_likelihood, scored.log_likelihood, "{}", graph.class);
+            }
+        }
+    }
 }
