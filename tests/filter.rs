@@ -296,7 +296,11 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
                 &mut fresh,
             );
             for (kept, scored) in graph.particles.iter().zip(&fresh) {
-                assert_eq!(kept.log_likelihood, scored.log_likelihood, "{}", graph.class);
+                assert_eq!(
+                    kept.log_likelihood, scored.log_likelihood,
+                    "{}",
+                    graph.class
+                );
             }
         }
     }
