@@ -51,9 +51,8 @@ const MIN_PER_GRAPH: usize = 20;
 /// Once a run's first settle is over, one graph holds at most this many graphs' shares of
 /// particles. Its cloud has found its optimum by then (the graph moves polish it besides); the
 /// iterations after a move weigh the newcomers against it, which four shares of its particles
-/// do as well as the nearly whole budget its mass would otherwise draw (the evaluation at 7–10
-/// objects found as many right graphs). At ten objects those iterations were half of an
-/// estimate's time.
+/// do as well as the twenty-five its mass would otherwise draw. At ten objects those
+/// iterations were half of an estimate's time.
 const SETTLED_SHARES: usize = 4;
 
 /// Iterations run at least after a new observation.
