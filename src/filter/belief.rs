@@ -39,21 +39,11 @@ const PRUNE: f64 = 30.0;
 /// (tempered) are dropped.
 const PRUNE_EARLY: f64 = 300.0;
 
-/// Particles a belief holds at most before graphs get fewer than `particles_per_graph` each:
-/// past the enumeration budget, the 32 sampled graphs get 50 each. On the evaluation's 7–10
-/// object scenes 1,600 found as many right graphs as 4,000 in half the time; past the burn-in
-/// most of a belief's particles go to its likeliest graph whatever the budget.
-const PARTICLE_BUDGET: usize = 1600;
+/// Particles a belief holds at most before graphs get fewer than `particles_per_graph` each.
+const PARTICLE_BUDGET: usize = 4000;
 
 /// Particles per graph at least.
 const MIN_PER_GRAPH: usize = 20;
-
-/// Once a run's first settle is over, one graph holds at most this many graphs' shares of
-/// particles. Its cloud has found its optimum by then (the graph moves polish it besides); the
-/// iterations after a move weigh the newcomers against it, which four shares of its particles
-/// do as well as the twenty-five its mass would otherwise draw. At ten objects those
-/// iterations were half of an estimate's time.
-const SETTLED_SHARES: usize = 4;
 
 /// Iterations run at least after a new observation.
 const AFTER_OBSERVATION: usize = 3;
@@ -131,9 +121,6 @@ pub struct Belief {
     /// Whether every particle's likelihood is its score against the current observation:
     /// then a measurement need only score the graphs that entered since.
     measured: bool,
-    /// Whether this run's first settle is over (a graph then holds at most [`SETTLED_SHARES`]
-    /// shares of particles).
-    settled: bool,
 }
 
 impl Belief {
@@ -163,7 +150,6 @@ impl Belief {
             searched: Vec::new(),
             deadline: Deadline::default(),
             measured: false,
-            settled: false,
         };
         let start = Instant::now();
         let structures: Vec<Structure> = match enumerate(
@@ -262,9 +248,7 @@ impl Belief {
             least
         };
         self.pending = 0;
-        self.settled = false;
         self.settle(least, self.config.max_iterations, &mut progress);
-        self.settled = true;
         self.take_moves(&mut progress);
         for round in 0..MENDS {
             if self.model.objects.len() < LOCAL_MIN || self.deadline.passed() {
@@ -886,12 +870,6 @@ impl Belief {
         } else {
             let masses = graph_masses(&self.graphs, self.temperature);
             allocate(&masses, per_graph * self.graphs.len(), floor)
-        };
-        let counts: Vec<usize> = if self.settled {
-            let most = SETTLED_SHARES * per_graph;
-            counts.into_iter().map(|c| c.min(most)).collect()
-        } else {
-            counts
         };
         let temperature = self.temperature.max(1e-9);
         for (graph, count) in self.graphs.iter_mut().zip(counts) {
