@@ -76,10 +76,10 @@ impl Verdict {
 /// Per verdict (in [`Verdict::ALL`]'s order): right estimates over the sum of the posterior's
 /// MAP probabilities, Laplace-smoothed — (right + 1) / (Σ p + 2), capped at 1 — on the 260
 /// cluttered scenes of `benches/results/filter-evaluation.md` (3–6 objects × 50, 7–10 × 10; the
-/// paper's scenes, all right, left out so as not to flatter the table): 204 converged (192
-/// right), 50 unsettled (46), 6 poor fits (6), none lost. That run reported with the table
+/// paper's scenes, all right, left out so as not to flatter the table): 206 converged (195
+/// right), 46 unsettled (40), 7 poor fits (4), 1 lost (1). That run reported with the table
 /// fitted on the run before; its out-of-sample calibration is in the file.
-pub const RELIABILITY: [f64; 4] = [0.938, 0.984, 0.875, 0.5];
+pub const RELIABILITY: [f64; 4] = [0.943, 0.942, 0.556, 0.667];
 
 /// The smoothed reliability of trials `(verdict, MAP probability, right)` per verdict:
 /// what [`RELIABILITY`] holds, refitted from an evaluation.
