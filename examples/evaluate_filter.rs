@@ -6,7 +6,8 @@
 //!
 //! ```text
 //! cargo run --release --example evaluate_filter -- [--scenes N] [--min K] [--max K]
-//!     [--paper-seeds S] [--out DIR] [--tables-from TRIALS.jsonl]
+//!     [--paper-seeds S] [--out DIR] [--tables-from TRIALS.jsonl[,TRIALS.jsonl…]]
+//!     [--recalibrate yes]
 //!     [--camera-pose X,Y,Z,QX,QY,QZ,QW] [--table auto|bundled] [--first-seed F]
 //! ```
 //! `--first-seed` starts each object count's scenes at seed n·1000 + F (default 0): F = 50 with
@@ -15,13 +16,17 @@
 //! table frame; `--table auto` fits the table to each observation instead of giving it, as
 //! `apf estimate --table auto --camera-pose` does.
 //! Defaults: 50 scenes per object count from 3 to 10, 20 seeds per paper scene, results
-//! (Markdown tables, one JSON line per trial, the reliability diagram) in `benches/results/`.
-//! `--tables-from` makes the tables of a trial log again (of a run stopped early, say) without
-//! running anything.
+//! (Markdown tables, one JSON line per trial, the reliability diagrams: out of sample in
+//! `filter-reliability.png`, as reported in `filter-reliability-reported.png`) in `benches/results/`.
+//! `--tables-from` makes the tables of trial logs again (of a run stopped early, say) without
+//! running anything; `--recalibrate yes` reports their estimates as this build's compiled
+//! reliability table would (each MAP probability the search's times the table's entry for the
+//! trial's size and verdict). That is exact for logs of a build whose search is this build's:
+//! calibration is the last step of an estimate and changes nothing the search does.
 
 use apf::eval::clutter::{Arrangement, ClutterScene};
 use apf::eval::filter::{out_of_sample, trial, trial_on_fitted_table, Calibration, Row, Trial};
-use apf::filter::calibration::fit_reliability;
+use apf::filter::calibration::{fit_reliability, SceneSize};
 use apf::filter::{FilterConfig, Verdict};
 use apf::geometry::GeometryDb;
 use apf::scene::{read_scene, SceneGraph};
@@ -39,7 +44,8 @@ struct Options {
     max: usize,
     paper_seeds: u64,
     out: PathBuf,
-    tables_from: Option<PathBuf>,
+    tables_from: Vec<PathBuf>,
+    recalibrate: bool,
     camera_pose: Option<String>,
     fitted_table: bool,
 }
@@ -52,7 +58,8 @@ fn options() -> Options {
         max: 10,
         paper_seeds: 20,
         out: PathBuf::from("benches/results"),
-        tables_from: None,
+        tables_from: Vec::new(),
+        recalibrate: false,
         camera_pose: None,
         fitted_table: false,
     };
@@ -71,7 +78,8 @@ fn options() -> Options {
             "--max" => options.max = number() as usize,
             "--paper-seeds" => options.paper_seeds = number(),
             "--out" => options.out = PathBuf::from(value),
-            "--tables-from" => options.tables_from = Some(PathBuf::from(value)),
+            "--tables-from" => options.tables_from = value.split(',').map(PathBuf::from).collect(),
+            "--recalibrate" => options.recalibrate = value == "yes",
             "--camera-pose" => options.camera_pose = Some(value.to_string()),
             "--table" => options.fitted_table = value == "auto",
             other => panic!("unknown option {other}"),
@@ -83,21 +91,38 @@ fn options() -> Options {
 fn main() {
     let options = options();
     std::fs::create_dir_all(&options.out).expect("the results folder");
-    let trials = match &options.tables_from {
-        Some(path) => std::fs::read_to_string(path)
-            .expect("the trial log")
-            .lines()
-            .map(|line| {
-                let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
-                let trial: Trial = serde_json::from_value(value["trial"].clone()).expect("a trial");
-                (value["scene"].as_str().unwrap_or("").to_string(), trial)
-            })
-            .collect(),
-        None => run_all(&options),
+    let mut trials = if options.tables_from.is_empty() {
+        run_all(&options)
+    } else {
+        options
+            .tables_from
+            .iter()
+            .flat_map(|path| read_log(path))
+            .collect()
     };
+    if options.recalibrate {
+        for (_, trial) in &mut trials {
+            if let Some((size, verdict, search, _)) = trial.calibration_case() {
+                trial.map_probability = search * verdict.reliability(size);
+            }
+        }
+    }
     let report = tables(&trials, &options.out.join("filter-reliability.png"));
     println!("{report}");
     std::fs::write(options.out.join("filter-evaluation.md"), report).expect("the report");
+}
+
+/// The trials of a log `evaluate_filter` wrote, with their scene labels.
+fn read_log(path: &std::path::Path) -> Vec<(String, Trial)> {
+    std::fs::read_to_string(path)
+        .expect("the trial log")
+        .lines()
+        .map(|line| {
+            let value: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+            let trial: Trial = serde_json::from_value(value["trial"].clone()).expect("a trial");
+            (value["scene"].as_str().unwrap_or("").to_string(), trial)
+        })
+        .collect()
 }
 
 /// Runs every trial, logging each as a JSON line in `filter-trials.jsonl`.
@@ -157,7 +182,8 @@ fn run_all(options: &Options) -> Vec<(String, Trial)> {
 }
 
 /// The tables: per paper scene, per object count of the cluttered scenes, per arrangement;
-/// the calibration table, and the reliability diagram drawn to `diagram`.
+/// the calibration table, and the reliability diagram drawn to `diagram` (out of sample) and
+/// beside it to `filter-reliability-reported.png` (as reported).
 fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
     let mut report = String::new();
     let mut labels: Vec<&str> = trials.iter().map(|(l, _)| l.as_str()).collect();
@@ -202,11 +228,16 @@ fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
     }
     let all: Vec<&Trial> = trials.iter().map(|(_, t)| t).collect();
     let calibration = Calibration::new(&all);
+    let reported = diagram.with_file_name("filter-reliability-reported.png");
+    if let Err(error) = apf::report::reliability_diagram(&reported, &calibration.bins) {
+        eprintln!("{error}");
+    }
     let _ = writeln!(
         report,
-        "\nAs this run reported (its build's compiled reliability table, `filter::calibration::RELIABILITY`):\n\n{}",
+        "\nAs this run reported (its build's compiled reliability table, `filter::calibration::RELIABILITY`, or this build's with `--recalibrate`):\n\n{}",
         calibration_table(&calibration)
     );
+    let _ = writeln!(report, "{}", errors_by_size(&all));
     let held_out = out_of_sample(&all);
     let held_out: Vec<&Trial> = held_out.iter().collect();
     let calibration = Calibration::new(&held_out);
@@ -215,20 +246,44 @@ fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
         "\nOut of sample (each trial calibrated by a table fitted on the others):\n\n{}",
         calibration_table(&calibration)
     );
-    let fitted = fit_reliability(
-        all.iter()
-            .filter_map(|t| Some((t.verdict?, t.search_probability, t.correct))),
-    );
-    let counts = Verdict::ALL.map(|v| all.iter().filter(|t| t.verdict == Some(v)).count());
-    let _ = writeln!(
-        report,
-        "\nReliability per verdict fitted on these trials (converged, unsettled, poor fit, lost): {:.3?}, from {counts:?} trials.",
-        fitted
-    );
+    let _ = writeln!(report, "{}", errors_by_size(&held_out));
+    // Fitted on the cluttered scenes alone, as the compiled table is: the paper's are all right.
+    let fitted = fit_reliability(cluttered.iter().filter_map(|t| t.calibration_case()));
+    for size in SceneSize::ALL {
+        let of_size = |v: Verdict| {
+            cluttered
+                .iter()
+                .filter(|t| t.verdict == Some(v) && SceneSize::of(t.objects) == size)
+                .count()
+        };
+        let _ = writeln!(
+            report,
+            "\nReliability per verdict fitted on the cluttered scenes of {size} (converged, unsettled, poor fit, lost): {:.3?}, from {:?} trials.",
+            fitted[size.index()],
+            Verdict::ALL.map(of_size)
+        );
+    }
     if let Err(error) = apf::report::reliability_diagram(diagram, &calibration.bins) {
         eprintln!("{error}");
     }
     report
+}
+
+/// The expected calibration error of the trials of each scene size apart.
+fn errors_by_size(trials: &[&Trial]) -> String {
+    let mut text = String::from("By scene size:");
+    for size in SceneSize::ALL {
+        let of_size: Vec<&Trial> = trials
+            .iter()
+            .copied()
+            .filter(|t| SceneSize::of(t.objects) == size)
+            .collect();
+        if !of_size.is_empty() {
+            let error = Calibration::new(&of_size).expected_error;
+            let _ = write!(text, " {size}, {} trials: {error:.3}.", of_size.len());
+        }
+    }
+    text
 }
 
 fn calibration_table(calibration: &Calibration) -> String {

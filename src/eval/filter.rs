@@ -67,6 +67,20 @@ pub struct Trial {
 }
 
 impl Trial {
+    /// What a reliability table is fitted on: the scene's size, the verdict, the search's MAP
+    /// probability and whether the MAP was right (`None` for older logs without a verdict).
+    pub fn calibration_case(
+        &self,
+    ) -> Option<(
+        crate::filter::calibration::SceneSize,
+        crate::filter::Verdict,
+        f64,
+        bool,
+    )> {
+        let size = crate::filter::calibration::SceneSize::of(self.objects);
+        Some((size, self.verdict?, self.search_probability, self.correct))
+    }
+
     /// The median of the per-object errors (`None` when the graph is wrong).
     pub fn median_error(&self) -> Option<f64> {
         let mut errors = self.errors.clone();
@@ -476,11 +490,11 @@ impl Calibration {
 }
 
 /// The trials as a reliability table fitted without each of them would report them: each
-/// trial's search probability times the reliability of its verdict refitted on all the *other*
-/// trials ([`crate::filter::calibration::fit_reliability`]) — the calibration out of sample.
-/// Trials without a verdict (older logs) keep their probability.
+/// trial's search probability times the reliability of its scene size and verdict refitted on
+/// all the *other* trials ([`crate::filter::calibration::fit_reliability`]) — the calibration
+/// out of sample. Trials without a verdict (older logs) keep their probability.
 pub fn out_of_sample(trials: &[&Trial]) -> Vec<Trial> {
-    use crate::filter::calibration::fit_reliability;
+    use crate::filter::calibration::{fit_reliability, SceneSize};
     (0..trials.len())
         .map(|k| {
             let mut trial = trials[k].clone();
@@ -489,11 +503,61 @@ pub fn out_of_sample(trials: &[&Trial]) -> Vec<Trial> {
                     .iter()
                     .enumerate()
                     .filter(|(j, _)| *j != k)
-                    .filter_map(|(_, t)| Some((t.verdict?, t.search_probability, t.correct)));
+                    .filter_map(|(_, t)| t.calibration_case());
+                let size = SceneSize::of(trial.objects).index();
                 trial.map_probability =
-                    trial.search_probability * fit_reliability(others)[verdict.index()];
+                    trial.search_probability * fit_reliability(others)[size][verdict.index()];
             }
             trial
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::Verdict;
+
+    fn converged(objects: usize, correct: bool) -> Trial {
+        Trial {
+            objects,
+            arrangements: Vec::new(),
+            true_class: String::new(),
+            map_class: String::new(),
+            correct,
+            map_probability: 1.0,
+            search_probability: 1.0,
+            verdict: Some(Verdict::Converged),
+            errors: Vec::new(),
+            covered: Vec::new(),
+            offsets: Vec::new(),
+            yaw: Vec::new(),
+            iterations: 0,
+            converged: true,
+            explained: 1.0,
+            seconds: 0.0,
+            cpu_seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn out_of_sample_judges_each_trial_by_the_others_of_its_own_size() {
+        // Three right small scenes, three large ones of which two are wrong.
+        let trials = [
+            converged(4, true),
+            converged(5, true),
+            converged(6, true),
+            converged(8, false),
+            converged(9, false),
+            converged(10, true),
+        ];
+        let refs: Vec<&Trial> = trials.iter().collect();
+        let judged = out_of_sample(&refs);
+        // A small trial: the other two small ones, both right: (2 + 1) / (2 + 2).
+        assert_eq!(judged[0].map_probability, 0.75);
+        // A wrong large trial: one right of the other two: (1 + 1) / (2 + 2).
+        assert_eq!(judged[3].map_probability, 0.5);
+        // The right large one: neither of the others right: 1 / 4.
+        assert_eq!(judged[5].map_probability, 0.25);
+    }
 }

@@ -6,8 +6,9 @@
 //! a quantity the likelihood knows, but what the estimate shows of itself predicts it: an
 //! estimate that settled and explains the image is almost always right; one that explains the
 //! image but never settled less often; one that leaves part of the image unexplained much
-//! less. [`Verdict`] is that evidence, [`RELIABILITY`] the share of right estimates per verdict
-//! measured on the evaluation (`cargo run --release --example evaluate_filter`, which also
+//! less. [`Verdict`] is that evidence, with the scene's size ([`SceneSize`]: the search finds
+//! the truth less often among more objects); [`RELIABILITY`] the share of right estimates per
+//! size and verdict measured on the evaluation (`cargo run --release --example evaluate_filter`, which also
 //! reports the calibration out of sample, each trial judged by a table fitted without it).
 //!
 //! A reported probability is then P(graph) = P(search found the truth | verdict) ×
@@ -52,14 +53,16 @@ impl Verdict {
         }
     }
 
-    /// P(the search found the true graph | this verdict), from [`RELIABILITY`].
+    /// P(the search found the true graph | this verdict, a scene of this size), from
+    /// [`RELIABILITY`].
     ///
     /// ```
-    /// use apf::filter::Verdict;
-    /// assert!(Verdict::Converged.reliability() > Verdict::Lost.reliability());
+    /// use apf::filter::calibration::{SceneSize, Verdict};
+    /// let size = SceneSize::of(4);
+    /// assert!(Verdict::Converged.reliability(size) > Verdict::Lost.reliability(size));
     /// ```
-    pub fn reliability(self) -> f64 {
-        RELIABILITY[self.index()]
+    pub fn reliability(self, size: SceneSize) -> f64 {
+        RELIABILITY[size.index()][self.index()]
     }
 
     /// The verdict's place in [`Verdict::ALL`].
@@ -73,38 +76,102 @@ impl Verdict {
     }
 }
 
-/// Per verdict (in [`Verdict::ALL`]'s order): right estimates over the sum of the posterior's
-/// MAP probabilities, Laplace-smoothed — (right + 1) / (Σ p + 2), capped at 1 — on the 260
-/// cluttered scenes of `benches/results/filter-evaluation.md` (3–6 objects × 50, 7–10 × 10; the
-/// paper's scenes, all right, left out so as not to flatter the table): 206 converged (195
-/// right), 46 unsettled (40), 7 poor fits (4), 1 lost (1). That run reported with the table
-/// fitted on the run before; its out-of-sample calibration is in the file.
-pub const RELIABILITY: [f64; 4] = [0.943, 0.942, 0.556, 0.667];
+/// How many objects the search faced, in the two classes the reliability table is fitted by.
+///
+/// A verdict means less among more objects: the search faces far more graphs (past the
+/// enumeration budget they are sampled, not enumerated), and a converged estimate at 7–10
+/// objects was right 89% of the time against 95% at 3–6 (the tuned seeds, 50 scenes a count).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SceneSize {
+    /// Up to [`SceneSize::LARGE_FROM`] − 1 known objects.
+    Small,
+    /// [`SceneSize::LARGE_FROM`] known objects or more.
+    Large,
+}
 
-/// The smoothed reliability of trials `(verdict, MAP probability, right)` per verdict:
-/// what [`RELIABILITY`] holds, refitted from an evaluation.
+impl SceneSize {
+    /// Every size, in the order of [`RELIABILITY`].
+    pub const ALL: [SceneSize; 2] = [SceneSize::Small, SceneSize::Large];
+
+    /// The fewest known objects of a large scene.
+    pub const LARGE_FROM: usize = 7;
+
+    /// The size class of a scene of `objects` known objects.
+    ///
+    /// ```
+    /// use apf::filter::calibration::SceneSize;
+    /// assert_eq!(SceneSize::of(6), SceneSize::Small);
+    /// assert_eq!(SceneSize::of(7), SceneSize::Large);
+    /// ```
+    pub fn of(objects: usize) -> SceneSize {
+        if objects >= Self::LARGE_FROM {
+            SceneSize::Large
+        } else {
+            SceneSize::Small
+        }
+    }
+
+    /// The size's place in [`SceneSize::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            SceneSize::Small => 0,
+            SceneSize::Large => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for SceneSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SceneSize::Small => write!(f, "up to {} objects", Self::LARGE_FROM - 1),
+            SceneSize::Large => write!(f, "{} objects or more", Self::LARGE_FROM),
+        }
+    }
+}
+
+/// Per scene size and verdict (in [`SceneSize::ALL`] and [`Verdict::ALL`]'s order): right
+/// estimates over the sum of the posterior's MAP probabilities, Laplace-smoothed — (right + 1) /
+/// (Σ p + 2), capped at 1 — on the tuned seeds at 50 cluttered scenes a count
+/// (`benches/results/filter-trials.jsonl` at 3–6 objects, `filter-trials-7-10-50.jsonl` at
+/// 7–10; the paper's scenes, all right, left out so as not to flatter the table):
+/// - 3–6 objects: 159 converged (151 right), 38 unsettled (37), 2 poor fits (2), 1 lost (1);
+/// - 7–10 objects: 158 converged (140 right), 25 unsettled (15), 15 poor fits (7), 2 lost (0).
+///
+/// Judged on the held-out seeds (3–6 and 7–10, 50 a count, never fitted on), the expected
+/// calibration error is 0.041 at 3–6 objects and 0.039 at 7–10 (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.945, 0.977, 0.750, 0.667], [0.883, 0.857, 0.471, 0.347]];
+
+/// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
+/// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
 ///
 /// ```
-/// use apf::filter::calibration::{fit_reliability, Verdict};
-/// let trials = [(Verdict::Converged, 1.0, true), (Verdict::Converged, 1.0, false)];
-/// assert_eq!(fit_reliability(trials.iter().copied())[0], 0.5);
+/// use apf::filter::calibration::{fit_reliability, SceneSize, Verdict};
+/// let small = SceneSize::Small;
+/// let trials = [(small, Verdict::Converged, 1.0, true), (small, Verdict::Converged, 1.0, false)];
+/// assert_eq!(fit_reliability(trials.iter().copied())[0][0], 0.5);
+/// // No trials: the smoothed share is one half.
+/// assert_eq!(fit_reliability(trials.iter().copied())[1][0], 0.5);
 /// ```
-pub fn fit_reliability(trials: impl Iterator<Item = (Verdict, f64, bool)>) -> [f64; 4] {
-    let mut sums = [(0.0f64, 0.0f64); 4];
-    for (verdict, probability, right) in trials {
-        let sum = &mut sums[verdict.index()];
+pub fn fit_reliability(
+    trials: impl Iterator<Item = (SceneSize, Verdict, f64, bool)>,
+) -> [[f64; 4]; 2] {
+    let mut sums = [[(0.0f64, 0.0f64); 4]; 2];
+    for (size, verdict, probability, right) in trials {
+        let sum = &mut sums[size.index()][verdict.index()];
         sum.0 += f64::from(u8::from(right));
         sum.1 += probability;
     }
-    sums.map(|(right, mass)| ((right + 1.0) / (mass + 2.0)).min(1.0))
+    sums.map(|row| row.map(|(right, mass)| ((right + 1.0) / (mass + 2.0)).min(1.0)))
 }
 
-/// Scales a final estimate's posterior by its verdict's reliability: the listed graphs keep
-/// their proportions, and the rest goes to [`Estimate::unlisted`]. Call once, after the
-/// convergence test (which judges the posterior the search found).
-pub fn calibrate(estimate: &mut Estimate) {
+/// Scales a final estimate's posterior by its verdict's reliability at its scene's size
+/// (`objects`, the known objects the search placed): the listed graphs keep their proportions,
+/// and the rest goes to [`Estimate::unlisted`]. Call once, after the convergence test (which
+/// judges the posterior the search found).
+pub fn calibrate(estimate: &mut Estimate, objects: usize) {
     let verdict = Verdict::of(estimate.settled, &estimate.fit);
-    let reliability = verdict.reliability();
+    let reliability = verdict.reliability(SceneSize::of(objects));
     for graph in &mut estimate.posterior {
         graph.probability *= reliability;
     }

@@ -817,7 +817,7 @@ impl FactoredBelief {
         estimate.settled =
             converged && estimate.map_probability() >= self.config.convergence.map_mass;
         estimate.converged = estimate.settled && estimate.fit.good && !self.deadline.reached();
-        super::calibration::calibrate(&mut estimate);
+        super::calibration::calibrate(&mut estimate, self.model.objects.len());
         let temperature = self.config.temperature.unwrap_or_else(|| {
             let poses: Vec<_> = estimate.objects.iter().map(|o| o.pose).collect();
             let rendered = self.model.render_poses(&estimate.structure, &poses);
