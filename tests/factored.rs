@@ -529,6 +529,18 @@ fn a_box_beside_a_tray_is_not_read_inside_it() {
     }
 }
 
+/// Stacks an estimate that explains the image once had wrong, set right by the second look at
+/// stacks: a block read on the box at the foot of a four-object stack where it stands on the
+/// table beside it (generator scene 6010), and two boxes each lying on a block read as one box
+/// with two blocks standing on it (9019: from above, the tops stand at one height).
+#[test]
+fn a_good_fit_looks_again_at_its_stacks() {
+    for seed in [6010u64, 9019] {
+        let (truth, map) = estimate_generated(seed);
+        assert_eq!(truth, map, "scene {seed}");
+    }
+}
+
 /// Generated scenes the assignment search once got wrong: a block left out of the group that
 /// shows it (its cloud's evidence had missed the polished MAP particle; 3008), and a group
 /// seen two blocks high that no single move could fill (4001, 6000).

@@ -250,18 +250,21 @@ impl Belief {
         self.pending = 0;
         self.settle(least, self.config.max_iterations, &mut progress);
         self.take_moves(&mut progress);
-        for round in 0..MENDS {
-            if self.model.objects.len() < LOCAL_MIN || self.deadline.passed() {
-                break;
-            }
-            // An estimate that explains the image gets one second look, at what its
-            // containers hold; one that does not, up to MENDS looks where it fails.
+        // An estimate that does not explain the image gets up to MENDS looks where it fails;
+        // one that does, second looks at the stacks it may still have wrong, each stack once.
+        let mut looked = Vec::new();
+        let mut mends = 0;
+        while mends < MENDS && self.model.objects.len() >= LOCAL_MIN && !self.deadline.passed() {
             let good = self.estimate().fit.good;
-            if (good && round > 0) || !self.mend(good) {
-                break;
+            match self.mend(good, &mut looked) {
+                Some(true) => {
+                    mends += 1;
+                    self.settle(AFTER_MOVE, AFTER_MOVE_MOST, &mut progress);
+                    self.take_moves(&mut progress);
+                }
+                Some(false) if good => {}
+                _ => break,
             }
-            self.settle(AFTER_MOVE, AFTER_MOVE_MOST, &mut progress);
-            self.take_moves(&mut progress);
         }
         self.estimate()
     }
@@ -320,13 +323,11 @@ impl Belief {
     }
 
     /// Re-estimates the MAP's worst-explained stacks around the rest ([`super::local`]) — or,
-    /// when its estimate explains the image (`good`), the stacks of its containers that hold
-    /// something; the mended sample, when better, enters the belief as its graph's cloud.
-    /// Whether it did.
-    fn mend(&mut self, good: bool) -> bool {
-        let Some((from, best)) = self.best_particle() else {
-            return false;
-        };
+    /// when its estimate explains the image (`good`), the next stacks it may still have wrong
+    /// and has not `looked` at; the mended sample, when better, enters the belief as its
+    /// graph's cloud. `None` when there was nothing to look at, else whether it entered.
+    fn mend(&mut self, good: bool, looked: &mut Vec<usize>) -> Option<bool> {
+        let (from, best) = self.best_particle()?;
         let search = Search {
             model: &self.model,
             likelihood: &self.likelihood,
@@ -334,9 +335,10 @@ impl Belief {
             config: &self.config,
         };
         let (left, seed) = (self.deadline.left(), self.rng.random());
-        let mended = search.mend(&from, &best, good, left, seed);
+        let before = looked.len();
+        let mended = search.mend(&from, &best, good, looked, left, seed);
         let Some((structure, particle)) = mended else {
-            return false;
+            return (looked.len() > before).then_some(false);
         };
         self.enter(
             structure,
@@ -344,7 +346,7 @@ impl Belief {
         );
         self.measure();
         self.converged = None;
-        true
+        Some(true)
     }
 
     /// Iterates at least `least` times, then until converged or `most` (at most

@@ -41,39 +41,78 @@ impl Search<'_> {
     /// `best` (a particle of `structure`) with part of its scene re-estimated around the rest,
     /// when that explains the image better. Where the estimate leaves part of the image
     /// unexplained, the part is the stacks nearest its residual and the object it shows least
-    /// of; where it explains the image (`good`), the stacks of every container that holds
-    /// something — a box beside a tray read as in it, the tray moved to hold it (its floor lifts
-    /// the box by 5 mm), shows no residual. `None` when there is nothing to move, every object
-    /// would move, or no better reading was found. `left`: seconds the caller may still spend.
+    /// of; where it explains the image (`good`), the next stacks of [`Search::second_looks`]
+    /// none of whose objects is in `looked` (which gains them). `None` when there is nothing
+    /// to move, every object would move, or no better reading was found. `left`: seconds the
+    /// caller may still spend.
     pub fn mend(
         &self,
         structure: &Structure,
         best: &Particle,
         good: bool,
+        looked: &mut Vec<usize>,
         left: Option<f64>,
         seed: u64,
     ) -> Option<(Structure, Particle)> {
         let mut world = Vec::new();
         self.model.world_poses(structure, &best.poses, &mut world);
         let moving = if good {
-            self.held_stacks(structure)?
+            let moving = self.second_looks(structure, &world, looked)?;
+            looked.extend(&moving);
+            moving
         } else {
             self.moving(structure, &world)?
         };
         self.reestimate(structure, best, &world, &moving, left, seed)
     }
 
-    /// The stacks of the containers that hold something, while they number at most
-    /// [`MOVING`] objects; `None` when there are none or they are every object.
-    fn held_stacks(&self, structure: &Structure) -> Option<Vec<usize>> {
+    /// The stacks an estimate that explains the image may still have wrong, in the order they
+    /// are looked at again, none holding an object of `looked`: first those of the containers
+    /// that hold something — a box beside a tray read as in it, the tray moved to hold it (its
+    /// floor lifts the box by 5 mm), shows no residual — then, apart, every stack of two or
+    /// more objects, with the stack of the object the estimate shows least of (an object
+    /// hidden somewhere may belong under or on one): from above, a box lying on a block and a
+    /// block standing on a box show tops at one height, and a stack's order or which stack a
+    /// hidden block tops leaves no residual either. The first stacks of one kind while they
+    /// number at most [`MOVING`] objects; `None` when there are none or they are every object.
+    fn second_looks(
+        &self,
+        structure: &Structure,
+        world: &[Option<nalgebra::Isometry3<f64>>],
+        looked: &[usize],
+    ) -> Option<Vec<usize>> {
         let placed = self.model.placed(structure);
+        let stacks: Vec<Vec<usize>> = stacks(structure, &placed)
+            .into_iter()
+            .filter(|s| !s.iter().any(|i| looked.contains(i)))
+            .collect();
         let holding = |stack: &Vec<usize>| {
             stack
                 .iter()
                 .any(|i| matches!(structure.parents[*i], Parent::In(_)))
         };
+        let containers: Vec<&Vec<usize>> = stacks.iter().filter(|s| holding(s)).collect();
+        let kind: Vec<&Vec<usize>> = if containers.is_empty() {
+            let hidden = least_seen(world, self.model);
+            let hidden = stacks
+                .iter()
+                .filter(|s| s.len() == 1 && hidden.is_some_and(|h| s.contains(&h)));
+            let towers: Vec<&Vec<usize>> = stacks.iter().filter(|s| s.len() > 1).collect();
+            if towers.is_empty() {
+                return None;
+            }
+            towers
+                .iter()
+                .take(1)
+                .copied()
+                .chain(hidden)
+                .chain(towers.iter().skip(1).copied())
+                .collect()
+        } else {
+            containers
+        };
         let mut moving: Vec<usize> = Vec::new();
-        for stack in stacks(structure, &placed).iter().filter(|s| holding(s)) {
+        for stack in kind {
             if moving.is_empty() || moving.len() + stack.len() <= MOVING {
                 moving.extend(stack);
             }
