@@ -132,15 +132,20 @@ impl std::fmt::Display for SceneSize {
 
 /// Per scene size and verdict (in [`SceneSize::ALL`] and [`Verdict::ALL`]'s order): right
 /// estimates over the sum of the posterior's MAP probabilities, Laplace-smoothed — (right + 1) /
-/// (Σ p + 2), capped at 1 — on the tuned seeds at 50 cluttered scenes a count
-/// (`benches/results/filter-trials.jsonl` at 3–6 objects, `filter-trials-7-10-50.jsonl` at
-/// 7–10; the paper's scenes, all right, left out so as not to flatter the table):
-/// - 3–6 objects: 159 converged (151 right), 38 unsettled (37), 2 poor fits (2), 1 lost (1);
-/// - 7–10 objects: 158 converged (140 right), 25 unsettled (15), 15 poor fits (7), 2 lost (0).
+/// (Σ p + 2), capped at 1 — on 100 cluttered scenes a count at 3–10 objects that no change to
+/// the filter was tuned on: the second and third sets of seeds
+/// (`benches/results/filter-seeds-50-99/`, `filter-seeds-100-149/`). Fitted on the tuned seeds,
+/// whose scenes the search does best on, the table was overconfident on the rest; the paper's
+/// scenes, all right, are left out for the same reason.
+/// - 3–6 objects: 325 converged (316 right), 71 unsettled (66), 3 poor fits (2), 1 lost (0);
+/// - 7–10 objects: 314 converged (275 right), 59 unsettled (36), 22 poor fits (9), 5 lost (3).
 ///
-/// Judged on the held-out seeds (3–6 and 7–10, 50 a count, never fitted on), the expected
-/// calibration error is 0.041 at 3–6 objects and 0.039 at 7–10 (`docs/filter.md`).
-pub const RELIABILITY: [[f64; 4]; 2] = [[0.945, 0.977, 0.750, 0.667], [0.883, 0.857, 0.471, 0.347]];
+/// The small cells are noisy — lost at 7–10 objects rests on 5 estimates, whose search
+/// posteriors were already low (about 0.55), so its factor exceeds poor fit's.
+///
+/// Judged on a fourth set (seeds n·1000 + 150…199, never tuned on nor fitted on), the expected
+/// calibration error is 0.003 at 3–6 objects and 0.047 at 7–10 (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.970, 0.968, 0.600, 0.362], [0.874, 0.796, 0.417, 0.840]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
 /// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
