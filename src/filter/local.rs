@@ -93,21 +93,16 @@ impl Search<'_> {
         };
         let containers: Vec<&Vec<usize>> = stacks.iter().filter(|s| holding(s)).collect();
         let kind: Vec<&Vec<usize>> = if containers.is_empty() {
-            let hidden = least_seen(world, self.model);
-            let hidden = stacks
-                .iter()
-                .filter(|s| s.len() == 1 && hidden.is_some_and(|h| s.contains(&h)));
-            let towers: Vec<&Vec<usize>> = stacks.iter().filter(|s| s.len() > 1).collect();
+            let mut towers: Vec<&Vec<usize>> = stacks.iter().filter(|s| s.len() > 1).collect();
             if towers.is_empty() {
                 return None;
             }
+            // The least-seen object alone on its support goes with the first tower.
+            let hidden = least_seen(world, self.model);
+            if let Some(alone) = stacks.iter().find(|s| s.len() == 1 && Some(s[0]) == hidden) {
+                towers.insert(1, alone);
+            }
             towers
-                .iter()
-                .take(1)
-                .copied()
-                .chain(hidden)
-                .chain(towers.iter().skip(1).copied())
-                .collect()
         } else {
             containers
         };
