@@ -28,6 +28,20 @@ pub struct ObservedPoints {
     /// Per container geometry of the model (by name), where its walls are seen standing on
     /// the table, best first.
     rims: Vec<(String, Vec<RimPose>)>,
+    /// [`ObservedPoints::yaw_around`]'s answers so far.
+    yaws: YawCache,
+}
+
+/// What [`ObservedPoints::yaw_around`] answered, by its arguments' bits: the data-driven start
+/// asks it of the same readings by the thousand, and a rectangle per ask was a tenth of a
+/// ten-object estimate. A clone starts empty, since the answers hold only for these points.
+#[derive(Debug, Default)]
+struct YawCache(std::sync::Mutex<std::collections::HashMap<[u64; 7], Option<f64>>>);
+
+impl Clone for YawCache {
+    fn clone(&self) -> YawCache {
+        YawCache::default()
+    }
 }
 
 impl ObservedPoints {
@@ -77,6 +91,7 @@ impl ObservedPoints {
             image,
             plateaus,
             rims: Vec::new(),
+            yaws: YawCache::default(),
         }
     }
 
@@ -118,6 +133,26 @@ impl ObservedPoints {
     /// (±8 mm), chosen among 18 turns of a quarter turn and, for an oblong footprint, the half
     /// turn whose long side agrees with `half`'s. `None` with fewer than 6 readings there.
     fn yaw_around(
+        &self,
+        point: &Point3<f64>,
+        reach: f64,
+        half: nalgebra::Vector2<f64>,
+        period: f64,
+    ) -> Option<f64> {
+        let key = [point.x, point.y, point.z, reach, half.x, half.y, period].map(f64::to_bits);
+        let cached = self.yaws.0.lock().ok().and_then(|c| c.get(&key).copied());
+        if let Some(yaw) = cached {
+            return yaw;
+        }
+        let yaw = self.outline_yaw(point, reach, half, period);
+        if let Ok(mut cache) = self.yaws.0.lock() {
+            cache.insert(key, yaw);
+        }
+        yaw
+    }
+
+    /// What [`ObservedPoints::yaw_around`] answers, measured.
+    fn outline_yaw(
         &self,
         point: &Point3<f64>,
         reach: f64,
