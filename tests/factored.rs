@@ -586,3 +586,24 @@ fn a_tray_starts_in_the_group_its_walls_are_seen_in() {
     let (truth, map) = estimate_generated(seed);
     assert_eq!(truth, map);
 }
+
+/// A can standing on a box, read standing on the table where it stands with the box parked
+/// where it hides (generator scene 7178): the move that sets the can on the box starts, in a
+/// few of its particles, with the box slid under the can.
+#[test]
+fn a_support_slides_under_what_was_read_standing_beside_it() {
+    let (truth, map) = estimate_generated(7178);
+    assert_eq!(truth, map);
+}
+
+/// Objects wholly hidden on the table, once read hidden elsewhere: a can behind the cereal box
+/// read in the tray beside it (generator scene 5191), a block behind two cereal boxes read on a
+/// box of a stack (7160). The move that sets each on the table draws it where the rest hides
+/// it, and the structure prior settles the tie between the hiding places for the table.
+#[test]
+fn a_wholly_hidden_object_is_read_on_the_table_rather_than_on_or_in_another() {
+    for seed in [5191u64, 7160] {
+        let (truth, map) = estimate_generated(seed);
+        assert_eq!(truth, map, "scene {seed}");
+    }
+}

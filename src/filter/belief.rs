@@ -70,10 +70,6 @@ const AFTER_MOVE: usize = 3;
 /// weighed within a few.
 const AFTER_MOVE_MOST: usize = 2 * AFTER_MOVE;
 
-/// Neighbours of the MAP whose best particle comes within this many tempered log-units of
-/// the MAP's enter the belief ([`super::refine`]).
-const MOVE_MARGIN: f64 = 3.0;
-
 /// What one iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IterationStats {
@@ -417,8 +413,7 @@ impl Belief {
             graph.log_evidence = log_mean_exp(graph.particles.iter().map(|p| p.log_likelihood));
         }
         let seed = self.rng.random();
-        let margin = MOVE_MARGIN * self.temperature;
-        let found = search.good_moves(&from, &best, candidates, margin, seed);
+        let found = search.good_moves(&from, &best, candidates, self.temperature, seed);
         if found.is_empty() {
             return None;
         }

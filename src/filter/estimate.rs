@@ -156,13 +156,13 @@ pub fn largest_spread(objects: &[ObjectEstimate], structure: &Structure) -> f64 
         .fold(0.0, f64::max)
 }
 
-/// The posterior over graphs: each graph's evidence divided by `temperature`, normalized (a
-/// uniform prior over classes).
+/// The posterior over graphs: each graph's evidence divided by `temperature`, times its
+/// prior ([`Structure::log_prior`]), normalized.
 pub fn graph_masses(graphs: &[GraphBelief], temperature: f64) -> Vec<f64> {
     normalized(
         &graphs
             .iter()
-            .map(|g| g.log_evidence / temperature.max(1e-9))
+            .map(|g| g.log_evidence / temperature.max(1e-9) + g.structure.log_prior())
             .collect::<Vec<_>>(),
     )
 }

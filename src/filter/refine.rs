@@ -43,6 +43,15 @@ const PARTICLES: usize = 24;
 /// neighbours would each cost a whole search and a polish.
 const SEARCHED: usize = 24;
 
+/// Neighbours of the MAP whose best particle, with the prior's odds against the MAP's
+/// ([`Structure::log_prior`]), comes within this many tempered log-units of the MAP's enter
+/// the belief.
+const MOVE_MARGIN: f64 = 3.0;
+
+/// Draws of a pose for a hidden object where the rest of the scene hides it
+/// ([`Search::hide`]).
+const HIDING_DRAWS: usize = 48;
+
 /// Draws per object when [`Search::relocate`] moves it to unexplained points.
 const RELOCATIONS: usize = 12;
 
@@ -85,26 +94,35 @@ pub struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// The candidates whose local search's best particle comes within `margin` log-units of
-    /// `best` — the MAP graph `from`'s best particle — or beats it, best first, at most
-    /// [`ENTRANTS`], each with its particles (most likely first). Every candidate's starts are
-    /// scored; the [`SEARCHED`] with the likeliest search on. A neighbour as good as the
-    /// MAP enters too: the image cannot tell them apart (a block on one of two stacks hidden
-    /// behind a box), and the posterior must say so.
+    /// The candidates whose local search's best particle comes within [`MOVE_MARGIN`]
+    /// tempered log-units (at `temperature`, prior odds counted) of `best` — the MAP graph
+    /// `from`'s best particle — or beats it, best first, at most [`ENTRANTS`], each with its
+    /// particles (most likely first). Every candidate's starts are scored; the [`SEARCHED`]
+    /// with the likeliest search on. A neighbour as good as the MAP enters too: the image
+    /// cannot tell them apart (a block on one of two stacks hidden behind a box), and the
+    /// posterior must say so.
     pub fn good_moves(
         &self,
         from: &Structure,
         best: &Particle,
         candidates: Vec<Structure>,
-        margin: f64,
+        temperature: f64,
         seed: u64,
     ) -> Vec<(Structure, Vec<Particle>)> {
+        let mut world = Vec::new();
+        self.model.world_poses(from, &best.poses, &mut world);
+        let hidden: Vec<bool> = self
+            .model
+            .shown_pixels(&world)
+            .iter()
+            .map(|shown| *shown == Some(0))
+            .collect();
         let mut started: Vec<(Structure, Vec<Particle>, ChaCha8Rng)> = candidates
             .into_par_iter()
             .enumerate()
             .map(|(k, candidate)| {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (k as u64 + 1));
-                let mut particles = self.starts(from, best, &candidate, &mut rng);
+                let mut particles = self.starts(from, best, &candidate, &hidden, &mut rng);
                 score_particles(self.model, self.likelihood, &candidate, &mut particles);
                 (candidate, particles, rng)
             })
@@ -117,19 +135,23 @@ impl Search<'_> {
         };
         started.sort_by(|a, b| top(&b.1).total_cmp(&top(&a.1)));
         started.truncate(SEARCHED);
+        // Compared as tempered log-posteriors: what the prior adds, in likelihood units.
+        let odds = |s: &Structure| (s.log_prior() - from.log_prior()) * temperature;
+        let margin = MOVE_MARGIN * temperature;
         let mut found: Vec<(Structure, Vec<Particle>)> = started
             .into_par_iter()
             .map(|(candidate, particles, mut rng)| {
                 let particles = self.local_search(&candidate, particles, &mut rng);
                 (candidate, particles)
             })
-            .filter(|(_, particles)| {
-                particles
-                    .first()
-                    .is_some_and(|p| p.log_likelihood > best.log_likelihood - margin)
+            .filter(|(candidate, particles)| {
+                particles.first().is_some_and(|p| {
+                    p.log_likelihood + odds(candidate) > best.log_likelihood - margin
+                })
             })
             .collect();
-        found.sort_by(|a, b| b.1[0].log_likelihood.total_cmp(&a.1[0].log_likelihood));
+        let posterior = |(s, p): &(Structure, Vec<Particle>)| p[0].log_likelihood + odds(s);
+        found.sort_by(|a, b| posterior(b).total_cmp(&posterior(a)));
         found.truncate(ENTRANTS);
         found
     }
@@ -257,6 +279,7 @@ impl Search<'_> {
         from: &Structure,
         best: &Particle,
         candidate: &Structure,
+        hidden: &[bool],
         rng: &mut ChaCha8Rng,
     ) -> Vec<Particle> {
         let moved: Vec<usize> = self
@@ -304,9 +327,23 @@ impl Search<'_> {
         former.dedup();
         let rendered = self.model.render_poses(from, &best.poses);
         let unexplained = self.points.unexplained(rendered.depth(), self.model);
+        let slide = self.slide_under(from, candidate, &moved, &target);
+        let hide = match moved[..] {
+            [i] if hidden[i] && candidate.parents[i] == Parent::Table => Some(i),
+            _ => None,
+        };
         let mut starts: Vec<Particle> = (0..PARTICLES)
             .map(|k| {
                 let mut particle = best.clone();
+                if let (Some((i, j)), 4) = (slide, k % 8) {
+                    self.under(&mut particle, candidate, (i, j), &target, k / 8, rng);
+                    return particle;
+                }
+                if let (Some(i), 4) = (hide, k % 8) {
+                    if self.hide(&mut particle, candidate, i, rng) {
+                        return particle;
+                    }
+                }
                 if k % 2 == 0 {
                     let target = match &column {
                         Some(column) if k % 4 == 2 => column,
@@ -357,6 +394,138 @@ impl Search<'_> {
             starts[slot] = particle;
         }
         starts
+    }
+
+    /// The one object `i` a move sets onto (or into) an object `j` that stands on the table
+    /// where it stood (in `target`) on another support: the candidate may be `j` slid under
+    /// `i` — a can read as standing on the table where it stands on a box, the box parked
+    /// out of sight meanwhile — which no start that keeps `j` where it stood finds.
+    fn slide_under(
+        &self,
+        from: &Structure,
+        candidate: &Structure,
+        moved: &[usize],
+        target: &[Option<Isometry3<f64>>],
+    ) -> Option<(usize, usize)> {
+        let [i] = moved[..] else { return None };
+        let (Parent::On(j) | Parent::In(j)) = candidate.parents[i] else {
+            return None;
+        };
+        let beside = from.parents[j] == Parent::Table && from.parents[i] != Parent::On(j);
+        (beside && target[i].is_some()).then_some((i, j))
+    }
+
+    /// `particle` with `j` (and what it carries) moved on the table so that it stands under
+    /// where `i` stood in `target`, and `i` on it there. `j`'s yaw is the first of a turn
+    /// that keeps the scene admissible (a long box slid under a can must not pierce its
+    /// neighbours): in the `nth` start, from its own yaw, `i`'s, or a random one, then in
+    /// eighths of a turn; `particle` is left as it is when none is.
+    fn under(
+        &self,
+        particle: &mut Particle,
+        candidate: &Structure,
+        (i, j): (usize, usize),
+        target: &[Option<Isometry3<f64>>],
+        nth: usize,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let (mut world, Some(stood)) = (Vec::new(), target[i]) else {
+            return;
+        };
+        self.model
+            .world_poses(candidate, &particle.poses, &mut world);
+        let Some(table) = self.model.support_frame(Parent::Table, &world) else {
+            return;
+        };
+        let centre = stood.translation.vector;
+        let local = table.inverse_transform_point(&Point3::new(
+            centre.x,
+            centre.y,
+            table.translation.vector.z,
+        ));
+        let first = match nth {
+            0 => particle.poses[j].yaw,
+            1 => stood.rotation.euler_angles().2 - table.rotation.euler_angles().2,
+            _ => rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+        };
+        for turn in 0..8 {
+            let mut start = particle.clone();
+            let yaw = first + turn as f64 * std::f64::consts::FRAC_PI_4;
+            let mut pose = Pose2::new(local.x, local.y, yaw);
+            self.model.clamp(j, Parent::Table, &mut pose);
+            start.poses[j] = pose;
+            if !self.keep_in_place(&mut start, candidate, target, i, rng) {
+                continue;
+            }
+            self.model.world_poses(candidate, &start.poses, &mut world);
+            if self.model.admissible(&world) {
+                *particle = start;
+                return;
+            }
+        }
+    }
+
+    /// `particle` with object `i` (standing on the table in `candidate`) moved to where the
+    /// rest of the scene hides it wholly: an object the MAP shows nowhere — in a bowl, on a
+    /// stack behind a box — may as well stand on the table behind something, which no start
+    /// drawn where the image shows objects reaches. Up to [`HIDING_DRAWS`] draws around the
+    /// other objects (any yaw); whether one hid it (else `particle` is left as it is).
+    fn hide(
+        &self,
+        particle: &mut Particle,
+        candidate: &Structure,
+        i: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> bool {
+        let mut world = Vec::new();
+        self.model
+            .world_poses(candidate, &particle.poses, &mut world);
+        let Some(table) = self.model.support_frame(Parent::Table, &world) else {
+            return false;
+        };
+        let carried = candidate.carried(i);
+        let mut rest = world.clone();
+        for &m in &carried {
+            rest[m] = None;
+        }
+        let others: Vec<(usize, Isometry3<f64>)> = rest
+            .iter()
+            .enumerate()
+            .filter_map(|(k, pose)| pose.map(|p| (k, p)))
+            .collect();
+        if others.is_empty() {
+            return false;
+        }
+        let base = self.model.render_world(&rest);
+        let (mut layer, mut placements) = (base.layer(), Vec::new());
+        let own = self.model.geometries[i].size.xy().norm() / 2.0;
+        for _ in 0..HIDING_DRAWS {
+            let (k, at) = others[rng.random_range(0..others.len())];
+            let reach = self.model.geometries[k].size.xy().norm() / 2.0 + own + 0.02;
+            let centre = Point3::new(
+                at.translation.vector.x + rng.random_range(-reach..reach),
+                at.translation.vector.y + rng.random_range(-reach..reach),
+                table.translation.vector.z,
+            );
+            let local = table.inverse_transform_point(&centre);
+            let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let mut poses = particle.poses.clone();
+            poses[i] = Pose2::new(local.x, local.y, yaw);
+            self.model.clamp(i, Parent::Table, &mut poses[i]);
+            self.model.world_poses(candidate, &poses, &mut world);
+            if !self.model.admissible(&world) {
+                continue;
+            }
+            self.model.placements_of(&carried, &world, &mut placements);
+            self.model
+                .renderer
+                .render_over(&base, &placements, &mut layer);
+            if shows_nothing(&base, &layer) {
+                particle.poses = poses;
+                return true;
+            }
+        }
+        false
     }
 
     /// `particle` (of `structure`) with container `c`, standing on the table, moved to each
@@ -458,4 +627,21 @@ impl Search<'_> {
         particle.poses[i] = pose;
         true
     }
+}
+
+/// Whether `layer`, drawn over `base`, changes none of its pixels.
+fn shows_nothing(base: &crate::render::Workspace, layer: &crate::render::Workspace) -> bool {
+    let roi = layer.roi();
+    if roi.is_empty() {
+        return true;
+    }
+    let width = base.depth().width() as usize;
+    let (under, over) = (base.depth().data(), layer.depth().data());
+    (roi.v0 as usize..roi.v1 as usize).all(|v| {
+        let span = v * width + roi.u0 as usize..v * width + roi.u1 as usize;
+        under[span.clone()]
+            .iter()
+            .zip(&over[span])
+            .all(|(a, b)| (a - b).abs() < 0.001)
+    })
 }
