@@ -133,19 +133,20 @@ impl std::fmt::Display for SceneSize {
 /// Per scene size and verdict (in [`SceneSize::ALL`] and [`Verdict::ALL`]'s order): right
 /// estimates over the sum of the posterior's MAP probabilities, Laplace-smoothed — (right + 1) /
 /// (Σ p + 2), capped at 1 — on 100 cluttered scenes a count at 3–10 objects that no change to
-/// the filter was tuned on: the second and third sets of seeds
-/// (`benches/results/filter-seeds-50-99/`, `filter-seeds-100-149/`). Fitted on the tuned seeds,
-/// whose scenes the search does best on, the table was overconfident on the rest; the paper's
-/// scenes, all right, are left out for the same reason.
-/// - 3–6 objects: 325 converged (316 right), 71 unsettled (66), 3 poor fits (2), 1 lost (0);
-/// - 7–10 objects: 314 converged (275 right), 59 unsettled (36), 22 poor fits (9), 5 lost (3).
+/// this build's search was tuned on, run with this build's search: the fourth and fifth sets of
+/// seeds (n·1000 + 150…249, `benches/results/filter-seeds-150-199/`, `filter-seeds-200-249/`).
+/// Fitted on the tuned seeds, whose scenes the search does best on, a table is overconfident on
+/// the rest; fitted on an earlier build's runs, it was underconfident where this build's search
+/// finds more; the paper's scenes, all right, are left out.
+/// - 3–6 objects: 330 converged (323 right), 63 unsettled (57), 6 poor fits (4), 1 lost (1);
+/// - 7–10 objects: 318 converged (275 right), 54 unsettled (28), 22 poor fits (7), 6 lost (0).
 ///
-/// The small cells are noisy — lost at 7–10 objects rests on 5 estimates, whose search
-/// posteriors were already low (about 0.55), so its factor exceeds poor fit's.
-///
-/// Judged on a fourth set (seeds n·1000 + 150…199, never tuned on nor fitted on), the expected
-/// calibration error is 0.003 at 3–6 objects and 0.047 at 7–10 (`docs/filter.md`).
-pub const RELIABILITY: [[f64; 4]; 2] = [[0.970, 0.968, 0.600, 0.362], [0.874, 0.796, 0.417, 0.840]];
+/// The small cells are noisy (lost rests on 1 and 6 estimates), and so are the sets: fitted on
+/// the fourth set alone, the table's converged 7–10-object entry was 0.908, and on the fifth
+/// 82% of those estimates were right. Out of sample (each trial judged by a table fitted on the
+/// other 799), the expected calibration error is 0.034 at 3–6 objects and 0.035 at 7–10
+/// (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.976, 0.916, 0.625, 0.716], [0.864, 0.605, 0.335, 0.167]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
 /// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
