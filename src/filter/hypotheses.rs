@@ -146,7 +146,7 @@ pub enum Parent {
 /// with fewer objects on others is the likelier scene: a camera looking down sees into
 /// containers and onto stacks, so what it cannot see stands on the table far more often
 /// (in the evaluation's generator, 398 of 458 wholly hidden objects, 7 in containers).
-pub const STACKED_LOG_PRIOR: f64 = -1.386_294_361_119_890_6;
+pub const STACKED_LOG_PRIOR: f64 = -2.0 * std::f64::consts::LN_2;
 
 /// One discrete scene graph over the known objects.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

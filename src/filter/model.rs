@@ -173,6 +173,10 @@ pub enum ModelError {
     DuplicateObject(String),
 }
 
+/// A pixel's rendered depth changes by at least this much (metres) where an object drawn
+/// into a scene shows.
+pub(super) const SHOWN_DEPTH: f32 = 0.001;
+
 impl Model {
     /// The model of `objects` on table geometry `table` for a renderer at working resolution.
     pub fn new(
@@ -409,7 +413,7 @@ impl Model {
                     .data()
                     .iter()
                     .zip(whole.depth().data())
-                    .filter(|(a, b)| (*a - *b).abs() >= 0.001)
+                    .filter(|(a, b)| (*a - *b).abs() >= SHOWN_DEPTH)
                     .count();
                 Some(changed)
             })

@@ -21,7 +21,7 @@
 use super::hypotheses::{exchanged, swapped, Parent, Structure};
 use super::initialize::{redraw_object, ObservedPoints};
 use super::likelihood::Likelihood;
-use super::model::{FilterConfig, Model};
+use super::model::{FilterConfig, Model, SHOWN_DEPTH};
 use super::polish::polish;
 use super::{diffuse, Particle};
 use crate::scene::Pose2;
@@ -396,10 +396,10 @@ impl Search<'_> {
         starts
     }
 
-    /// The one object `i` a move sets onto (or into) an object `j` that stands on the table
-    /// where it stood (in `target`) on another support: the candidate may be `j` slid under
-    /// `i` — a can read as standing on the table where it stands on a box, the box parked
-    /// out of sight meanwhile — which no start that keeps `j` where it stood finds.
+    /// `(i, j)` when the move sets one object `i`, placed in `target`, onto (or into) an
+    /// object `j` standing on the table and not already under it: then `j` may belong slid
+    /// under `i` — a can read as standing on the table where it stands on a box, the box
+    /// parked out of sight meanwhile — which no start that keeps `j` where it stood finds.
     fn slide_under(
         &self,
         from: &Structure,
@@ -629,7 +629,8 @@ impl Search<'_> {
     }
 }
 
-/// Whether `layer`, drawn over `base`, changes none of its pixels.
+/// Whether `layer`, drawn over `base`, changes none of its pixels (the test of
+/// [`Model::shown_pixels`], over the layer's region only).
 fn shows_nothing(base: &crate::render::Workspace, layer: &crate::render::Workspace) -> bool {
     let roi = layer.roi();
     if roi.is_empty() {
@@ -642,6 +643,6 @@ fn shows_nothing(base: &crate::render::Workspace, layer: &crate::render::Workspa
         under[span.clone()]
             .iter()
             .zip(&over[span])
-            .all(|(a, b)| (a - b).abs() < 0.001)
+            .all(|(a, b)| (a - b).abs() < SHOWN_DEPTH)
     })
 }
