@@ -8,6 +8,7 @@
 //! region of interest: outside it every hypothesis renders the same background, whose per-pixel
 //! terms are computed once, so the total is exact at a fraction of the cost.
 
+use super::term_table::TermTable;
 use crate::render::{PixelRect, Placed, Renderer, Workspace};
 use crate::sensor::{DepthImage, KinectNoise};
 use rayon::prelude::*;
@@ -132,6 +133,8 @@ pub struct Likelihood {
     log_missing: f32,
     log_outlier: f32,
     kinect: KinectNoise,
+    /// The robust model's terms by lookup (with outliers; without, they are computed).
+    table: Option<TermTable>,
 }
 
 impl Likelihood {
@@ -163,16 +166,26 @@ impl Likelihood {
             log_missing: 0.0,
             log_outlier: 0.0,
             kinect: KinectNoise::default(),
+            table: None,
         };
         if let LikelihoodModel::Robust {
             missing,
             outlier,
             range,
-            ..
+            model_sigma,
         } = model
         {
             likelihood.log_missing = (missing as f32).ln();
             likelihood.log_outlier = ((outlier / range) as f32).ln();
+            if outlier > 0.0 {
+                likelihood.table = Some(TermTable::new(
+                    missing,
+                    outlier,
+                    range,
+                    model_sigma,
+                    likelihood.kinect,
+                ));
+            }
         }
         let width = likelihood.observation.width() as usize;
         likelihood.background_terms = likelihood
@@ -363,6 +376,9 @@ impl Likelihood {
                 let uniform = (outlier / range) as f32;
                 if rendered <= 0.0 {
                     return self.log_outlier;
+                }
+                if let Some(table) = &self.table {
+                    return table.term(z, rendered, self.far, self.log_outlier);
                 }
                 let sigma_sensor = self.kinect.sigma(rendered as f64);
                 let variance = (sigma_sensor * sigma_sensor + model_sigma * model_sigma) as f32;

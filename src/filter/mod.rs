@@ -38,6 +38,7 @@ pub mod refine;
 pub mod resample;
 pub mod rim;
 pub mod spread;
+mod term_table;
 
 pub use belief::{Belief, IterationStats};
 pub use calibration::Verdict;
