@@ -847,8 +847,9 @@ impl Belief {
         self.temperature
     }
 
-    /// Shares the particles out by posterior (with the floor), then resamples each graph
-    /// systematically when its effective sample size is below half or its share changed.
+    /// Shares the particles out by posterior (with the floor; sampled graphs none past
+    /// `particles_per_graph`), then resamples each graph systematically when its effective
+    /// sample size is below half or its share changed.
     fn resample(&mut self) {
         // Burn-in: every graph keeps its full share until its cloud has had a few iterations
         // to find its own optimum; only then does the posterior move particles between graphs.
@@ -865,8 +866,17 @@ impl Belief {
         let counts = if self.iteration <= BURN_IN {
             vec![per_graph; self.graphs.len()]
         } else {
+            // Sampled graphs are a fixed population (MCMC retires one only for a proposal),
+            // most of negligible mass: their particles are taken down to the floor but not
+            // piled onto the favourite, whose cloud stays the size it had in burn-in. At ten
+            // objects the 32 graphs' 3,200 particles went to one cloud for the whole run.
+            // Enumerated graphs are pruned instead, so their total falls as they decide.
             let masses = graph_masses(&self.graphs, self.temperature);
+            let most = if self.sampled { per_graph } else { usize::MAX };
             allocate(&masses, per_graph * self.graphs.len(), floor)
+                .into_iter()
+                .map(|count| count.min(most))
+                .collect()
         };
         let temperature = self.temperature.max(1e-9);
         for (graph, count) in self.graphs.iter_mut().zip(counts) {

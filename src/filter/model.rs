@@ -35,7 +35,8 @@ pub struct Convergence {
 /// orientation) with a data-driven start.
 #[derive(Clone, Debug)]
 pub struct FilterConfig {
-    /// Particles per graph hypothesis; the total is this times the number of graphs.
+    /// Particles per graph hypothesis: each graph's during burn-in; after it the posterior
+    /// shares out this times the number of graphs (sampled graphs hold this at most).
     pub particles_per_graph: usize,
     /// The share of a graph's particles it keeps however unlikely it gets, so alternatives
     /// survive.
