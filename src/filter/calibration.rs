@@ -138,15 +138,14 @@ impl std::fmt::Display for SceneSize {
 /// Fitted on the tuned seeds, whose scenes the search does best on, a table is overconfident on
 /// the rest; fitted on an earlier build's runs, it was underconfident where this build's search
 /// finds more; the paper's scenes, all right, are left out.
-/// - 3–6 objects: 330 converged (323 right), 63 unsettled (57), 6 poor fits (4), 1 lost (1);
-/// - 7–10 objects: 318 converged (275 right), 54 unsettled (28), 22 poor fits (7), 6 lost (0).
+/// - 3–6 objects: 329 converged (323 right), 64 unsettled (57), 6 poor fits (4), 1 lost (1);
+/// - 7–10 objects: 310 converged (273 right), 66 unsettled (38), 20 poor fits (8), 4 lost (0).
 ///
-/// The small cells are noisy (lost rests on 1 and 6 estimates), and so are the sets: fitted on
-/// the fourth set alone, the table's converged 7–10-object entry was 0.908, and on the fifth
-/// 82% of those estimates were right. Out of sample (each trial judged by a table fitted on the
-/// other 799), the expected calibration error is 0.034 at 3–6 objects and 0.035 at 7–10
-/// (`docs/filter.md`).
-pub const RELIABILITY: [[f64; 4]; 2] = [[0.976, 0.916, 0.625, 0.716], [0.864, 0.605, 0.335, 0.167]];
+/// The small cells are noisy (lost rests on 1 and 4 estimates), and so are the sets: fitted on
+/// the fourth set alone, the table's converged 7–10-object entry was 0.914, on the fifth alone
+/// 0.839. Out of sample (each trial judged by a table fitted on the other 799), the expected
+/// calibration error is 0.026 at 3–6 objects and 0.038 at 7–10 (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.979, 0.906, 0.625, 0.716], [0.880, 0.698, 0.410, 0.226]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
 /// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
