@@ -144,7 +144,8 @@ impl std::fmt::Display for SceneSize {
 /// The small cells are noisy (lost rests on 1 and 4 estimates), and so are the sets: fitted on
 /// the fourth set alone, the table's converged 7–10-object entry was 0.914, on the fifth alone
 /// 0.839. Out of sample (each trial judged by a table fitted on the other 799), the expected
-/// calibration error is 0.026 at 3–6 objects and 0.038 at 7–10 (`docs/filter.md`).
+/// calibration error is 0.034 at 3–6 objects and 0.060 at 7–10, over the target of 0.05 there
+/// (`docs/filter.md`).
 pub const RELIABILITY: [[f64; 4]; 2] = [[0.979, 0.906, 0.625, 0.716], [0.880, 0.698, 0.410, 0.226]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
