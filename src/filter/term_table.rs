@@ -1,7 +1,9 @@
 //! The robust likelihood's per-pixel term by table lookup, with no `exp`, `ln` or `sqrt` per
-//! pixel. It was meant to be faster, since those calls were half of scoring's profile, but it
-//! is not: criterion puts one 3-object score at 160 × 120 at 1.78 µs, against 1.60 µs with the
-//! direct formula (libm's FMA paths are quick). The evaluation's records were made with it.
+//! pixel, since those calls were half of scoring's profile at ten objects. Whether it pays
+//! depends on the scene: criterion puts one 3-object score at 160 × 120 at 1.78 µs, against
+//! 1.60 µs with the direct formula (libm's FMA paths are quick), while on ten-object generator
+//! scenes a side-by-side timing (not a benchmark; noisy) had it faster in 6 of 7 pairs, by about
+//! a fifth. The evaluation's records were made with it.
 //!
 //! With a = (1 − missing)(1 − outlier), u = outlier / range and v(r) = σ(r)² + σₘ² the variance
 //! at rendered depth r, the term of a pixel reading z is
