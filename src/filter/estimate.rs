@@ -227,8 +227,25 @@ pub fn estimate(
     let periods: Vec<Option<f64>> = (0..n)
         .map(|i| model.geometries[i].yaw_period().filter(|_| estimate_yaw))
         .collect();
-    let mut yaw_mean = vec![nalgebra::Vector2::<f64>::zeros(); n];
     let mut yaw_cloud = vec![nalgebra::Vector2::<f64>::zeros(); n];
+    // The mean yaw is taken about the likeliest particle's, not wrapped into one period, and
+    // for every object that carries another: a support turned by its symmetry (a can by any
+    // angle) is the same object, but what rests on it off its centre — a block at one end of
+    // a toothpaste box, a box on a can placed with the can's frame turned — turns with it.
+    let reference: Vec<f64> = map
+        .particles
+        .iter()
+        .zip(&weights)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(p, _)| p.poses.iter().map(|pose| pose.yaw).collect())
+        .unwrap_or_else(|| vec![0.0; n]);
+    let frame_periods: Vec<Option<f64>> = (0..n)
+        .map(|i| match map.structure.children(i).next() {
+            Some(_) => Some(periods[i].unwrap_or(std::f64::consts::TAU)),
+            None => periods[i],
+        })
+        .collect();
+    let mut yaw_frame = vec![nalgebra::Vector2::<f64>::zeros(); n];
     let mut world = Vec::new();
     for (particle, w) in map.particles.iter().zip(&weights) {
         let share = if particle.log_likelihood >= cut {
@@ -240,11 +257,15 @@ pub fn estimate(
         for i in 0..n {
             mean[i].x += w * particle.poses[i].x;
             mean[i].y += w * particle.poses[i].y;
+            let turned = |period: f64| {
+                let turn = (particle.poses[i].yaw - reference[i]) * std::f64::consts::TAU / period;
+                nalgebra::Vector2::new(turn.cos(), turn.sin())
+            };
+            if let Some(period) = frame_periods[i] {
+                yaw_frame[i] += *w * turned(period);
+            }
             if let Some(period) = periods[i] {
-                let turn = particle.poses[i].yaw * std::f64::consts::TAU / period;
-                let unit = nalgebra::Vector2::new(turn.cos(), turn.sin());
-                yaw_mean[i] += *w * unit;
-                yaw_cloud[i] += share * unit;
+                yaw_cloud[i] += share * turned(period);
             }
             if let Some(pose) = world[i] {
                 let t = pose.translation.vector;
@@ -275,9 +296,16 @@ pub fn estimate(
                 Parent::Held(r) => (Some(model.robots[r].clone()), Some(Relation::Has)),
             };
             let mut pose = mean[i];
+            if let Some(period) = frame_periods[i] {
+                let back = period / std::f64::consts::TAU;
+                pose.yaw = reference[i] + yaw_frame[i].y.atan2(yaw_frame[i].x) * back;
+                if map.structure.children(i).next().is_none() {
+                    // Alone, every turn by its symmetry is the same: the one nearest 0.
+                    pose.yaw -= period * (pose.yaw / period).round();
+                }
+            }
             let yaw_spread = periods[i].map(|period| {
                 let back = period / std::f64::consts::TAU;
-                pose.yaw = yaw_mean[i].y.atan2(yaw_mean[i].x) * back;
                 let length = yaw_cloud[i].norm().clamp(1e-12, 1.0);
                 ((-2.0 * length.ln()).sqrt() * back).max(YAW_FLOOR)
             });
@@ -306,5 +334,68 @@ pub fn estimate(
         verdict: None,
         out_of_time: false,
         unlisted: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::{FilterConfig, KnownObject, Particle};
+    use crate::geometry::GeometryDb;
+    use crate::sensor::Camera;
+
+    /// A block resting off the centre of a can whose frame the particles hold turned: the can
+    /// has no yaw of its own to estimate, yet the estimate must keep its frame's turn, or the
+    /// block's reported pose (in that frame) puts it elsewhere in the world.
+    #[test]
+    fn a_support_without_a_yaw_of_its_own_keeps_its_frame_for_what_rests_on_it() {
+        let database = GeometryDb::bundled();
+        let objects = vec![
+            KnownObject::from_spec("can1:can-330ml", &database).expect("known"),
+            KnownObject::from_spec("block1:block-6cm", &database).expect("known"),
+        ];
+        let config = FilterConfig::default();
+        let model = Model::working(
+            objects.clone(),
+            vec![],
+            &database,
+            "table-top",
+            &Camera::kinect_pr2(),
+            &config,
+        )
+        .expect("model");
+        let structure = Structure {
+            parents: vec![Parent::Table, Parent::On(0)],
+        };
+        let particles: Vec<Particle> = (0..10)
+            .map(|k| Particle {
+                poses: vec![
+                    Pose2::new(0.1, -0.1, 0.8 + 0.001 * k as f64),
+                    Pose2::new(0.012, 0.0, 0.2),
+                ],
+                log_likelihood: -(k as f64),
+            })
+            .collect();
+        let graphs = vec![GraphBelief {
+            class: structure.class_key(&objects),
+            structure: structure.clone(),
+            particles: particles.clone(),
+            log_evidence: 0.0,
+        }];
+        let found = estimate(&graphs, &model, 0.9, 0.01, 1.0, true);
+        let poses: Vec<Pose2> = found.objects.iter().map(|o| o.pose).collect();
+        let (mut reported, mut best) = (Vec::new(), Vec::new());
+        model.world_poses(&structure, &poses, &mut reported);
+        model.world_poses(&structure, &particles[0].poses, &mut best);
+        let (Some(reported), Some(best)) = (reported[1], best[1]) else {
+            panic!("the block is placed");
+        };
+        let off = (reported.translation.vector - best.translation.vector).norm();
+        assert!(
+            off < 1e-3,
+            "the block is reported {off} m from where it stands"
+        );
+        let turn = reported.rotation.angle_to(&best.rotation);
+        assert!(turn < 0.01, "the block is reported turned by {turn} rad");
     }
 }
