@@ -6,7 +6,10 @@ mod common;
 
 use apf::eval::filter::{estimation_setup, trial};
 use apf::filter::known_objects;
-use apf::filter::{Action, Belief, FilterConfig, KnownObject, Model};
+use apf::filter::polish::polish;
+use apf::filter::{
+    structure_of, Action, Belief, FilterConfig, KnownObject, Likelihood, Model, Particle,
+};
 use apf::geometry::GeometryDb;
 use apf::render::Renderer;
 use apf::scene::random::RandomScene;
@@ -304,4 +307,69 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
             }
         }
     }
+}
+
+/// A box under a can the image pins: the box read a few centimetres off, the can where it
+/// stands. Stepping the box with its load moves the can off its pixels; the polish must also
+/// step the box alone, the can held where it stands, and climb to the truth.
+#[test]
+fn the_polish_slides_a_support_out_from_under_what_it_carries() {
+    let database = GeometryDb::bundled();
+    let camera = Camera::kinect_pr2();
+    let config = FilterConfig::default();
+    let mut truth = SceneGraph::new("table", "table-top");
+    truth.add_robot("pr2").expect("fresh");
+    let table = truth.table();
+    let base = truth
+        .add_object(
+            "colgate1",
+            "colgate-box",
+            table,
+            Relation::On,
+            Pose2::new(0.02, -0.05, 0.0),
+        )
+        .expect("fresh");
+    truth
+        .add_object(
+            "can1",
+            "can-330ml",
+            base,
+            Relation::On,
+            Pose2::new(-0.04, 0.0, 0.0),
+        )
+        .expect("fresh");
+    let (model, observation) = estimation_setup(
+        &truth,
+        &database,
+        &camera,
+        &KinectNoise::default(),
+        &config,
+        7,
+    )
+    .expect("set up");
+    let likelihood =
+        Likelihood::new(config.likelihood, observation, &model.renderer).expect("likelihood");
+    let structure = structure_of(&truth, &model.objects, &model.robots);
+    let index = |name: &str| {
+        model
+            .objects
+            .iter()
+            .position(|o| o.name == name)
+            .expect("known")
+    };
+    let (colgate, can) = (index("colgate1"), index("can1"));
+    let mut poses = vec![Pose2::default(); model.objects.len()];
+    poses[colgate] = Pose2::new(0.02 + 0.025, -0.05, 0.0);
+    poses[can] = Pose2::new(-0.04 - 0.025, 0.0, 0.0);
+    let mut particle = Particle {
+        poses,
+        log_likelihood: f64::NEG_INFINITY,
+    };
+    polish(&model, &likelihood, &structure, &mut particle, true);
+    let box_error = (particle.poses[colgate].x - 0.02).hypot(particle.poses[colgate].y + 0.05);
+    assert!(
+        box_error < 0.004,
+        "the box ends {box_error} m from where it stands ({:?})",
+        particle.poses
+    );
 }

@@ -7,9 +7,11 @@
 //! whose cloud has settled: a stack turned over is found, then lost to the graph it should
 //! have replaced. Polishing both best particles — objects on the same support trading places
 //! (two stacks each standing where the other should), then each object in turn stepped along
-//! x, y and (where it has one) yaw, from coarse to fine steps, sweeping again while a step
-//! moved something (up to a few sweeps a step size), keeping every step that raises
-//! the likelihood — costs a few hundred renders and makes the comparison one of optima.
+//! x, y and (where it has one) yaw, from coarse to fine steps, and each support stepped alone
+//! too, what rests on it kept where it stands in the world (a box a few centimetres off under
+//! a can the image pins cannot move with its load), sweeping again while a step moved
+//! something (up to a few sweeps a step size), keeping every step that raises the
+//! likelihood — costs a few hundred renders and makes the comparison one of optima.
 
 use super::hypotheses::Structure;
 use super::likelihood::Likelihood;
@@ -67,7 +69,18 @@ pub fn polish(
             }
         }
     }
+    // A support under a column the image pins (a box under a can whose top is seen) is
+    // stepped on its own too, what rests on it held where it stands: stepping it with its
+    // load moves the column off its pixels, so a box a few centimetres off under a
+    // well-placed stack is a local optimum no carried step leaves.
+    let supports: Vec<usize> = placed
+        .iter()
+        .copied()
+        .filter(|&i| structure.children(i).next().is_some())
+        .collect();
     for (step, turn) in STEPS {
+        // A turn of 0 steps no yaw: where yaw is not estimated.
+        let turn = if estimate_yaw { turn } else { 0.0 };
         for _ in 0..SWEEPS {
             let mut moved = false;
             for &i in &placed {
@@ -78,7 +91,18 @@ pub fn polish(
                     particle,
                     i,
                     (step, turn),
-                    estimate_yaw,
+                    false,
+                );
+            }
+            for &i in &supports {
+                moved |= step_object(
+                    model,
+                    likelihood,
+                    structure,
+                    particle,
+                    i,
+                    (step, turn),
+                    true,
                 );
             }
             if !moved {
@@ -89,9 +113,10 @@ pub fn polish(
     particle.log_likelihood = score(&particle.poses);
 }
 
-/// Object `i`, with what it carries, stepped by ±`step` in x and y and (where it has one)
-/// ±`turn` in yaw, each step that raises the likelihood kept; whether one did. The other
-/// objects do not move, so they are drawn once, as the base the moving ones are drawn and
+/// Object `i`, with what it carries (or, when `slide`, alone: what rests on it directly keeps
+/// its place in the world, as far as its support allows), stepped by ±`step` in x and y and
+/// (where it has one, and `turn` is not 0) ±`turn` in yaw, each step that raises the
+/// likelihood kept; whether one did. The other objects do not move, so they are drawn once, as the base the moving ones are drawn and
 /// scored over ([`crate::render::Renderer::render_over`]): a step costs the moving objects'
 /// pixels, not the scene's.
 fn step_object(
@@ -101,9 +126,14 @@ fn step_object(
     particle: &mut Particle,
     i: usize,
     (step, turn): (f64, f64),
-    estimate_yaw: bool,
+    slide: bool,
 ) -> bool {
     let moving = structure.carried(i);
+    let children: Vec<usize> = if slide {
+        structure.children(i).collect()
+    } else {
+        Vec::new()
+    };
     let mut world = Vec::new();
     model.world_poses(structure, &particle.poses, &mut world);
     let mut fixed = world.clone();
@@ -123,7 +153,7 @@ fn step_object(
     };
     let mut current = score(&world);
     let start = current;
-    let turns = estimate_yaw && model.geometries[i].yaw_period().is_some();
+    let turns = turn != 0.0 && model.geometries[i].yaw_period().is_some();
     let moves = [
         (step, 0.0, 0.0),
         (-step, 0.0, 0.0),
@@ -141,6 +171,10 @@ fn step_object(
         poses[i].y += dy;
         poses[i].yaw += dyaw;
         model.clamp(i, structure.parents[i], &mut poses[i]);
+        if !children.is_empty() {
+            model.world_poses(structure, &particle.poses, &mut world);
+            hold(model, structure, &mut poses, i, &children, &world);
+        }
         model.world_poses(structure, &poses, &mut world);
         let value = score(&world);
         if value > current {
@@ -149,4 +183,30 @@ fn step_object(
         }
     }
     current > start
+}
+
+/// `poses` with each of `children` (resting on object `i`, whose pose in `poses` has moved)
+/// given the pose on `i`'s new support frame that keeps it where `world` has it, clamped to
+/// the support.
+fn hold(
+    model: &Model,
+    structure: &Structure,
+    poses: &mut [crate::scene::Pose2],
+    i: usize,
+    children: &[usize],
+    world: &[Option<nalgebra::Isometry3<f64>>],
+) {
+    let mut moved = world.to_vec();
+    moved[i] = model.rest(structure.parents[i], &poses[i], world);
+    for &c in children {
+        let (Some(old), Some(frame)) =
+            (world[c], model.support_frame(structure.parents[c], &moved))
+        else {
+            continue;
+        };
+        let local = frame.inverse() * old;
+        let t = local.translation.vector;
+        poses[c] = crate::scene::Pose2::new(t.x, t.y, local.rotation.euler_angles().2);
+        model.clamp(c, structure.parents[c], &mut poses[c]);
+    }
 }
