@@ -37,55 +37,44 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
+/// The filter's evaluation: the paper's scenes over many seeds and the broad generator's
+/// cluttered scenes, by object count and arrangement.
+#[derive(clap::Parser)]
 struct Options {
+    /// Generator scenes per object count.
+    #[arg(long, default_value_t = 50)]
     scenes: u64,
+    /// Each count's scenes start at seed n·1000 + this.
+    #[arg(long, default_value_t = 0)]
     first_seed: u64,
+    /// Fewest objects.
+    #[arg(long, default_value_t = 3)]
     min: usize,
+    /// Most objects.
+    #[arg(long, default_value_t = 10)]
     max: usize,
+    /// Seeds per paper scene.
+    #[arg(long, default_value_t = 20)]
     paper_seeds: u64,
+    /// Where the tables, the trial log and the diagrams go.
+    #[arg(long, default_value = "benches/results")]
     out: PathBuf,
+    /// Make the tables of these trial logs (comma-separated) without running anything.
+    #[arg(long, value_delimiter = ',')]
     tables_from: Vec<PathBuf>,
-    recalibrate: bool,
+    /// `yes`: report the logs' estimates as this build's reliability table would.
+    #[arg(long, default_value = "no", value_parser = ["yes", "no"])]
+    recalibrate: String,
+    /// Render (and estimate) from this camera pose, X,Y,Z,QX,QY,QZ,QW in the table frame.
+    #[arg(long)]
     camera_pose: Option<String>,
-    fitted_table: bool,
+    /// `auto`: fit the table to each observation instead of giving it.
+    #[arg(long, default_value = "bundled", value_parser = ["auto", "bundled"])]
+    table: String,
 }
 
 fn options() -> Options {
-    let mut options = Options {
-        scenes: 50,
-        first_seed: 0,
-        min: 3,
-        max: 10,
-        paper_seeds: 20,
-        out: PathBuf::from("benches/results"),
-        tables_from: Vec::new(),
-        recalibrate: false,
-        camera_pose: None,
-        fitted_table: false,
-    };
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    for pair in args.chunks(2) {
-        let value = pair.get(1).map(String::as_str).unwrap_or("");
-        let number = || {
-            value
-                .parse::<u64>()
-                .unwrap_or_else(|_| panic!("{}: a number", pair[0]))
-        };
-        match pair[0].as_str() {
-            "--scenes" => options.scenes = number(),
-            "--first-seed" => options.first_seed = number(),
-            "--min" => options.min = number() as usize,
-            "--max" => options.max = number() as usize,
-            "--paper-seeds" => options.paper_seeds = number(),
-            "--out" => options.out = PathBuf::from(value),
-            "--tables-from" => options.tables_from = value.split(',').map(PathBuf::from).collect(),
-            "--recalibrate" => options.recalibrate = value == "yes",
-            "--camera-pose" => options.camera_pose = Some(value.to_string()),
-            "--table" => options.fitted_table = value == "auto",
-            other => panic!("unknown option {other}"),
-        }
-    }
-    options
+    <Options as clap::Parser>::parse()
 }
 
 fn main() {
@@ -100,7 +89,7 @@ fn main() {
             .flat_map(|path| read_log(path))
             .collect()
     };
-    if options.recalibrate {
+    if options.recalibrate == "yes" {
         for (_, trial) in &mut trials {
             if let Some((size, verdict, search, _)) = trial.calibration_case() {
                 trial.map_probability = search * verdict.reliability(size);
@@ -137,7 +126,7 @@ fn run_all(options: &Options) -> Vec<(String, Trial)> {
     let mut log = std::fs::File::create(options.out.join("filter-trials.jsonl")).expect("log");
     let mut all = Vec::new();
     let mut run = |truth: &SceneGraph, seed: u64, label: &str| {
-        let mut result = if options.fitted_table {
+        let mut result = if options.table == "auto" {
             trial_on_fitted_table(truth, &database, &camera, &kinect, &config, seed)
                 .expect("the trial runs")
         } else {
