@@ -138,15 +138,15 @@ impl std::fmt::Display for SceneSize {
 /// Fitted on the tuned seeds, whose scenes the search does best on, a table is overconfident on
 /// the rest; fitted on an earlier build's runs, it was underconfident where this build's search
 /// finds more; the paper's scenes, all right, are left out.
-/// - 3–6 objects: 329 converged (323 right), 64 unsettled (57), 6 poor fits (4), 1 lost (1);
-/// - 7–10 objects: 310 converged (273 right), 66 unsettled (38), 20 poor fits (8), 4 lost (0).
+/// - 3–6 objects: 311 converged (309 right), 84 unsettled (77), 3 poor fits (3), 2 lost (1);
+/// - 7–10 objects: 329 converged (291 right), 58 unsettled (35), 9 poor fits (3), 4 lost (1).
 ///
-/// The small cells are noisy (lost rests on 1 and 4 estimates), and so are the sets: fitted on
-/// the fourth set alone, the table's converged 7–10-object entry was 0.914, on the fifth alone
-/// 0.839. Out of sample (each trial judged by a table fitted on the other 799), the expected
-/// calibration error is 0.034 at 3–6 objects and 0.060 at 7–10, over the target of 0.05 there
-/// (`docs/filter.md`).
-pub const RELIABILITY: [[f64; 4]; 2] = [[0.979, 0.906, 0.625, 0.716], [0.880, 0.698, 0.410, 0.226]];
+/// The small cells are noisy (poor fit and lost rest on 2 to 9 estimates); the sets agree where
+/// the estimates are: fitted on the fourth set alone, the converged entries are 0.982 / 0.886,
+/// on the fifth alone 0.994 / 0.875. Out of sample (each trial judged by a table fitted on the
+/// other 799), the expected calibration error is 0.024 at 3–6 objects and 0.026 at 7–10, and
+/// 305 of the 306 estimates it reports at p ≥ 0.99 are right (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.991, 0.942, 0.800, 0.525], [0.883, 0.729, 0.364, 0.437]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
 /// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
