@@ -73,17 +73,22 @@ pub fn polish(
     // stepped on its own too, what rests on it held where it stands: stepping it with its
     // load moves the column off its pixels, so a box a few centimetres off under a
     // well-placed stack is a local optimum no carried step leaves.
-    let supports: Vec<usize> = placed
+    let steps: Vec<(usize, bool)> = placed
         .iter()
-        .copied()
-        .filter(|&i| structure.children(i).next().is_some())
+        .map(|&i| (i, false))
+        .chain(
+            placed
+                .iter()
+                .filter(|&&i| structure.children(i).next().is_some())
+                .map(|&i| (i, true)),
+        )
         .collect();
     for (step, turn) in STEPS {
         // A turn of 0 steps no yaw: where yaw is not estimated.
         let turn = if estimate_yaw { turn } else { 0.0 };
         for _ in 0..SWEEPS {
             let mut moved = false;
-            for &i in &placed {
+            for &(i, alone) in &steps {
                 moved |= step_object(
                     model,
                     likelihood,
@@ -91,18 +96,7 @@ pub fn polish(
                     particle,
                     i,
                     (step, turn),
-                    false,
-                );
-            }
-            for &i in &supports {
-                moved |= step_object(
-                    model,
-                    likelihood,
-                    structure,
-                    particle,
-                    i,
-                    (step, turn),
-                    true,
+                    alone,
                 );
             }
             if !moved {
@@ -113,7 +107,7 @@ pub fn polish(
     particle.log_likelihood = score(&particle.poses);
 }
 
-/// Object `i`, with what it carries (or, when `slide`, alone: what rests on it directly keeps
+/// Object `i`, with what it carries (or, when `alone`, by itself: what rests on it directly keeps
 /// its place in the world, as far as its support allows), stepped by ±`step` in x and y and
 /// (where it has one, and `turn` is not 0) ±`turn` in yaw, each step that raises the
 /// likelihood kept; whether one did. The other objects do not move, so they are drawn once, as the base the moving ones are drawn and
@@ -126,10 +120,10 @@ fn step_object(
     particle: &mut Particle,
     i: usize,
     (step, turn): (f64, f64),
-    slide: bool,
+    alone: bool,
 ) -> bool {
     let moving = structure.carried(i);
-    let children: Vec<usize> = if slide {
+    let children: Vec<usize> = if alone {
         structure.children(i).collect()
     } else {
         Vec::new()
