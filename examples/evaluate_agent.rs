@@ -67,36 +67,62 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
+/// The agent's evaluation: every task under three conditions, judged in the ground truth.
+#[derive(clap::Parser)]
+struct Options {
+    /// Seeds a task (each condition).
+    #[arg(default_value_t = 1)]
+    seeds: u64,
+    /// Run the scenes of `problems/` instead of the tasks.
+    #[arg(long)]
+    problems: bool,
+    /// Run these tasks alone (comma-separated names).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Where the JSON lines go.
+    #[arg(long, default_value = "benches/results/agent-trials.jsonl")]
+    log: String,
+    /// The agent's runner-up look: a runner-up graph at least this probable is planned from
+    /// too (`AgentConfig::runner_up_above`).
+    #[arg(long)]
+    runner_up_above: Option<f64>,
+    /// The agent's runner-up look: a less probable runner-up counts when its explained share of
+    /// the pixels trails the MAP's by at most this (`AgentConfig::runner_up_within`).
+    #[arg(long)]
+    runner_up_within: Option<f64>,
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(1);
+    let options = <Options as clap::Parser>::parse();
+    let seeds = options.seeds;
     let database = GeometryDb::bundled();
     let domain = parse_domain(BUNDLED_DOMAIN).expect("the bundled domain parses");
-    let value = |flag: &str| {
-        args.iter()
-            .position(|a| a == flag)
-            .and_then(|i| args.get(i + 1))
-    };
-    let mut scenes = if args.iter().any(|a| a == "--problems") {
+    let mut scenes = if options.problems {
         problem_scenes(&database)
     } else {
         tasks(&database).expect("the evaluation tasks are scenes")
     };
     // A task's seeds follow its place in the whole list, so `--only` reruns the same runs.
     let mut indices: Vec<u64> = (0..scenes.len() as u64).collect();
-    if let Some(only) = value("--only") {
+    if !options.only.is_empty() {
+        if let Some(unknown) = options
+            .only
+            .iter()
+            .find(|name| !scenes.iter().any(|s| &s.name == *name))
+        {
+            eprintln!("error: --only: no task is named `{unknown}`");
+            std::process::exit(2);
+        }
         let keep: Vec<bool> = scenes
             .iter()
-            .map(|s| only.split(',').any(|name| name == s.name))
+            .map(|s| options.only.contains(&s.name))
             .collect();
         indices.retain(|i| keep[*i as usize]);
-        scenes.retain(|s| only.split(',').any(|name| name == s.name));
+        scenes.retain(|s| options.only.contains(&s.name));
     }
-    let number = |flag: &str| value(flag).and_then(|v| v.parse::<f64>().ok());
-    let (above, within) = (number("--runner-up-above"), number("--runner-up-within"));
+    let (above, within) = (options.runner_up_above, options.runner_up_within);
     let defaults = AgentConfig::default();
-    let log_path = value("--log").map_or("benches/results/agent-trials.jsonl", |p| p.as_str());
-    let mut log = std::fs::File::create(log_path).expect("writable");
+    let mut log = std::fs::File::create(&options.log).expect("writable");
     // Task by task, each under the three conditions, so a run cut short covers them evenly.
     let mut results: Vec<Vec<Vec<TrialResult>>> = vec![Vec::new(); CONDITIONS.len()];
     for (index, scene) in indices.iter().zip(&scenes) {
