@@ -239,10 +239,16 @@ pub fn estimate(
         .max_by(|a, b| a.1.total_cmp(b.1))
         .map(|(p, _)| p.poses.iter().map(|pose| pose.yaw).collect())
         .unwrap_or_else(|| vec![0.0; n]);
+    let carries: Vec<bool> = (0..n)
+        .map(|i| map.structure.children(i).next().is_some())
+        .collect();
     let frame_periods: Vec<Option<f64>> = (0..n)
-        .map(|i| match map.structure.children(i).next() {
-            Some(_) => Some(periods[i].unwrap_or(std::f64::consts::TAU)),
-            None => periods[i],
+        .map(|i| {
+            if carries[i] {
+                Some(periods[i].unwrap_or(std::f64::consts::TAU))
+            } else {
+                periods[i]
+            }
         })
         .collect();
     let mut yaw_frame = vec![nalgebra::Vector2::<f64>::zeros(); n];
@@ -299,7 +305,7 @@ pub fn estimate(
             if let Some(period) = frame_periods[i] {
                 let back = period / std::f64::consts::TAU;
                 pose.yaw = reference[i] + yaw_frame[i].y.atan2(yaw_frame[i].x) * back;
-                if map.structure.children(i).next().is_none() {
+                if !carries[i] {
                     // Alone, every turn by its symmetry is the same: the one nearest 0.
                     pose.yaw -= period * (pose.yaw / period).round();
                 }

@@ -147,6 +147,8 @@ fn step_object(
     };
     let mut current = score(&world);
     let start = current;
+    // Where the particle stands: what a support stepped alone holds in place.
+    let mut standing = if alone { world.clone() } else { Vec::new() };
     let turns = turn != 0.0 && model.geometries[i].yaw_period().is_some();
     let moves = [
         (step, 0.0, 0.0),
@@ -165,15 +167,15 @@ fn step_object(
         poses[i].y += dy;
         poses[i].yaw += dyaw;
         model.clamp(i, structure.parents[i], &mut poses[i]);
-        if !children.is_empty() {
-            model.world_poses(structure, &particle.poses, &mut world);
-            hold(model, structure, &mut poses, i, &children, &world);
-        }
+        hold(model, structure, &mut poses, i, &children, &standing);
         model.world_poses(structure, &poses, &mut world);
         let value = score(&world);
         if value > current {
             particle.poses = poses;
             current = value;
+            if alone {
+                standing.clone_from(&world);
+            }
         }
     }
     current > start
@@ -190,6 +192,9 @@ fn hold(
     children: &[usize],
     world: &[Option<nalgebra::Isometry3<f64>>],
 ) {
+    if children.is_empty() {
+        return;
+    }
     let mut moved = world.to_vec();
     moved[i] = model.rest(structure.parents[i], &poses[i], world);
     for &c in children {
