@@ -371,16 +371,7 @@ impl Belief {
             return None;
         }
         self.searched.push(key);
-        let mut classes: Vec<ClassKey> = Vec::new();
-        let candidates: Vec<Structure> = neighbours(&from, objects, &database_of(&self.model))
-            .into_iter()
-            .filter(|s| {
-                let class = s.class_key(objects);
-                let fresh = !classes.contains(&class);
-                classes.push(class);
-                fresh
-            })
-            .collect();
+        let candidates = neighbours(&from, objects, &database_of(&self.model));
         let search = Search {
             model: &self.model,
             likelihood: &self.likelihood,

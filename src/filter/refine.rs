@@ -18,7 +18,7 @@
 //!
 //! [`hypotheses::neighbours`]: super::hypotheses::neighbours
 
-use super::hypotheses::{exchanged, swapped, Parent, Structure};
+use super::hypotheses::{exchanged, swapped, ClassKey, Parent, Structure};
 use super::initialize::{redraw_object, ObservedPoints};
 use super::likelihood::Likelihood;
 use super::model::{FilterConfig, Model, SHOWN_DEPTH};
@@ -134,6 +134,17 @@ impl Search<'_> {
                 .fold(f64::NEG_INFINITY, f64::max)
         };
         started.sort_by(|a, b| top(&b.1).total_cmp(&top(&a.1)));
+        // Identical objects are interchangeable, so a class is searched once — but which of
+        // them moves decides where its search starts (the block that stands where the image
+        // shows a box's top, not the first block), so each labelling's start was scored and
+        // the class's best goes on.
+        let mut classes: Vec<ClassKey> = Vec::new();
+        started.retain(|(candidate, _, _)| {
+            let class = candidate.class_key(&self.model.objects);
+            let fresh = !classes.contains(&class);
+            classes.push(class);
+            fresh
+        });
         started.truncate(SEARCHED);
         // Compared as tempered log-posteriors: what the prior adds, in likelihood units.
         let odds = |s: &Structure| (s.log_prior() - from.log_prior()) * temperature;
