@@ -175,8 +175,10 @@ fn run_all(options: &Options) -> Vec<(String, Trial)> {
 /// beside it to `filter-reliability-reported.png` (as reported).
 fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
     let mut report = String::new();
+    // Each label once, in the order first met (several logs repeat the same labels).
+    let mut seen = std::collections::HashSet::new();
     let mut labels: Vec<&str> = trials.iter().map(|(l, _)| l.as_str()).collect();
-    labels.dedup();
+    labels.retain(|l| seen.insert(*l));
     let of = |label: &str| -> Vec<&Trial> {
         trials
             .iter()

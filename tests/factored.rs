@@ -157,6 +157,12 @@ fn a_block_in_the_bowl_is_told_from_one_beside_it() {
             let estimate = belief.run(|_| {});
             assert_eq!(estimate.map_class(), expected, "{:?}", estimate.posterior);
             assert!(estimate.fit.good, "{:?}", estimate.fit);
+            // Every listed graph, runner-ups included, carries its evidence (printed to users).
+            assert!(
+                estimate.posterior.iter().all(|g| !g.log_evidence.is_nan()),
+                "{:?}",
+                estimate.posterior
+            );
         }
     }
 }

@@ -22,7 +22,7 @@ use super::deadline::Deadline;
 use super::estimate::{Estimate, GraphPosterior, ObjectEstimate};
 use super::fit::{orphan_pixels, Fit};
 use super::groups::{find_groups, Group};
-use super::hypotheses::{Parent, Structure};
+use super::hypotheses::{ClassKey, Parent, Structure};
 use super::initialize::ObservedPoints;
 use super::likelihood::{Likelihood, LikelihoodError};
 use super::model::{FilterConfig, Model};
@@ -69,6 +69,14 @@ struct Evaluated {
     gains: Vec<f64>,
     /// The correlation factor the group's belief measured on its own MAP.
     temperature: f64,
+}
+
+impl Evaluated {
+    /// The group's log evidence gain at `temperature`: its graphs' tempered gains, averaged.
+    fn evidence(&self, temperature: f64) -> f64 {
+        let tempered: Vec<f64> = self.gains.iter().map(|x| x / temperature).collect();
+        log_sum_exp(&tempered) - (tempered.len().max(1) as f64).ln()
+    }
 }
 
 /// The belief over scene graphs, factored over groups.
@@ -424,10 +432,7 @@ impl FactoredBelief {
             .map(|(g, m)| {
                 self.cache
                     .get(&self.key(g, m))
-                    .map_or(f64::NEG_INFINITY, |e| {
-                        let tempered: Vec<f64> = e.gains.iter().map(|x| x / temperature).collect();
-                        log_sum_exp(&tempered) - (tempered.len().max(1) as f64).ln()
-                    })
+                    .map_or(f64::NEG_INFINITY, |e| e.evidence(temperature))
             })
             .sum()
     }
@@ -715,6 +720,7 @@ impl FactoredBelief {
         let mut converged = true;
         // Per group: its MAP class's probability and its runner-up (probability, structure).
         let mut alternatives: Vec<Alternative> = Vec::new();
+        let temperature = self.common_temperature();
         for (g, members) in by_group.iter().enumerate() {
             let Some(evaluated) = self.cache.get(&self.key(g, members)) else {
                 continue;
@@ -734,41 +740,50 @@ impl FactoredBelief {
                 };
                 objects[global] = object;
             }
-            if let Some(second) = local.posterior.get(1) {
-                if let Some(graph) = evaluated
+            let graph_of = |class: &ClassKey| {
+                evaluated
                     .belief
                     .graphs()
                     .iter()
-                    .find(|graph| graph.class == second.class)
-                {
-                    let parents = members
-                        .iter()
-                        .zip(&graph.structure.parents)
-                        .map(|(global, p)| (*global, map(*p)))
-                        .collect();
-                    alternatives.push((local.map_probability(), second.probability, parents));
+                    .find(|graph| &graph.class == class)
+            };
+            if let (Some(first), Some(second)) = (local.posterior.first(), local.posterior.get(1)) {
+                if let (Some(_), Some(graph)) = (graph_of(&first.class), graph_of(&second.class)) {
+                    let gain = (graph.log_evidence - self.empty[g]) / temperature;
+                    alternatives.push(Alternative {
+                        map_probability: local.map_probability(),
+                        probability: second.probability,
+                        evidence_shift: gain - evaluated.evidence(temperature),
+                        parents: members
+                            .iter()
+                            .zip(&graph.structure.parents)
+                            .map(|(global, p)| (*global, map(*p)))
+                            .collect(),
+                    });
                 }
             }
         }
         let structure = Structure { parents };
         let class = structure.class_key(&self.model.objects);
+        let log_evidence = self.evidence_of(&self.assignment);
         let mut posterior = vec![GraphPosterior {
             class,
             probability,
-            log_evidence: self.evidence_of(&self.assignment),
+            log_evidence,
             particles: self.graphs() * self.config.particles_per_graph,
         }];
         // Runner-ups: one group's second graph with every other group's first.
-        for (map_p, second_p, changed) in alternatives {
+        for alternative in alternatives {
             let mut parents = structure.parents.clone();
-            for (global, parent) in changed {
+            for (global, parent) in alternative.parents {
                 parents[global] = parent;
             }
-            let alternative = Structure { parents };
+            let runner_up = Structure { parents };
             posterior.push(GraphPosterior {
-                class: alternative.class_key(&self.model.objects),
-                probability: probability / map_p.max(1e-300) * second_p,
-                log_evidence: f64::NAN,
+                class: runner_up.class_key(&self.model.objects),
+                probability: probability / alternative.map_probability.max(1e-300)
+                    * alternative.probability,
+                log_evidence: log_evidence + alternative.evidence_shift,
                 particles: 0,
             });
         }
@@ -865,9 +880,18 @@ impl FactoredBelief {
     }
 }
 
-/// A group's runner-up graph: the group's MAP probability, the runner-up's, and the parents
-/// it gives the group's members (global indices).
-type Alternative = (f64, f64, Vec<(usize, Parent)>);
+/// A group's runner-up graph, to be listed with every other group's MAP graph.
+struct Alternative {
+    /// The group's MAP class's probability.
+    map_probability: f64,
+    /// The runner-up class's probability.
+    probability: f64,
+    /// Its tempered log evidence less the group's (over all its graphs): what listing it
+    /// instead of the group's whole belief changes in the assignment's evidence.
+    evidence_shift: f64,
+    /// The parents it gives the group's members (global indices).
+    parents: Vec<(usize, Parent)>,
+}
 
 /// A group belief's parent link in the whole model's indices (`members`: the group's objects).
 fn to_global(parent: Parent, members: &[usize]) -> Parent {
