@@ -25,7 +25,9 @@
 //! calibration is the last step of an estimate and changes nothing the search does.
 
 use apf::eval::clutter::{Arrangement, ClutterScene};
-use apf::eval::filter::{out_of_sample, trial, trial_on_fitted_table, Calibration, Row, Trial};
+use apf::eval::filter::{
+    out_of_sample, trial, trial_on_fitted_table, Calibration, Row, Trial, FOLDS,
+};
 use apf::filter::calibration::{fit_reliability, SceneSize};
 use apf::filter::{FilterConfig, Verdict};
 use apf::geometry::GeometryDb;
@@ -229,12 +231,12 @@ fn tables(trials: &[(String, Trial)], diagram: &std::path::Path) -> String {
         calibration_table(&calibration)
     );
     let _ = writeln!(report, "{}", errors_by_size(&all));
-    let held_out = out_of_sample(&all);
+    let held_out = out_of_sample(&all, FOLDS);
     let held_out: Vec<&Trial> = held_out.iter().collect();
     let calibration = Calibration::new(&held_out);
     let _ = writeln!(
         report,
-        "\nOut of sample (each trial calibrated by a table fitted on the others):\n\n{}",
+        "\nOut of sample (trial k in fold k % {FOLDS}, each fold calibrated by a table fitted on the other folds):\n\n{}",
         calibration_table(&calibration)
     );
     let _ = writeln!(report, "{}", errors_by_size(&held_out));

@@ -489,24 +489,44 @@ impl Calibration {
     }
 }
 
-/// The trials as a reliability table fitted without each of them would report them: each
-/// trial's search probability times the reliability of its scene size and verdict refitted on
-/// all the *other* trials ([`crate::filter::calibration::fit_reliability`]) — the calibration
-/// out of sample. Trials without a verdict (older logs) keep their probability.
-pub fn out_of_sample(trials: &[&Trial]) -> Vec<Trial> {
+/// The folds [`out_of_sample`] splits an evaluation into.
+pub const FOLDS: usize = 10;
+
+/// The trials as a reliability table fitted without them would report them: trial `k` falls
+/// in fold `k % folds`, and each fold's trials get their search probability times the
+/// reliability of their scene size and verdict refitted on the *other* folds
+/// ([`crate::filter::calibration::fit_reliability`]) — the calibration out of sample. Trials
+/// without a verdict (older logs) keep their probability. One fold is the table fitted on
+/// every trial: in sample.
+///
+/// Folds, not one trial left out at a time: leaving out one trial ties its table to its own
+/// outcome (leaving out a wrong trial raises its cell's reliability, a right one lowers it), and
+/// where a cell's reliability lies near a bin's edge (0.899 for converged 7–10-object scenes)
+/// that alone sorts the right trials below the edge and the wrong ones above it, an error
+/// of calibration the table does not have. Within a fold every trial meets the same table.
+pub fn out_of_sample(trials: &[&Trial], folds: usize) -> Vec<Trial> {
     use crate::filter::calibration::{fit_reliability, SceneSize};
-    (0..trials.len())
-        .map(|k| {
-            let mut trial = trials[k].clone();
-            if let Some(verdict) = trial.verdict {
-                let others = trials
+    let folds = folds.max(1);
+    let tables: Vec<[[f64; 4]; 2]> = (0..folds)
+        .map(|fold| {
+            fit_reliability(
+                trials
                     .iter()
                     .enumerate()
-                    .filter(|(j, _)| *j != k)
-                    .filter_map(|(_, t)| t.calibration_case());
+                    .filter(|(j, _)| folds == 1 || j % folds != fold)
+                    .filter_map(|(_, t)| t.calibration_case()),
+            )
+        })
+        .collect();
+    trials
+        .iter()
+        .enumerate()
+        .map(|(k, trial)| {
+            let mut trial = (*trial).clone();
+            if let Some(verdict) = trial.verdict {
                 let size = SceneSize::of(trial.objects).index();
                 trial.map_probability =
-                    trial.search_probability * fit_reliability(others)[size][verdict.index()];
+                    trial.search_probability * tables[k % folds][size][verdict.index()];
             }
             trial
         })
@@ -541,23 +561,27 @@ mod tests {
     }
 
     #[test]
-    fn out_of_sample_judges_each_trial_by_the_others_of_its_own_size() {
-        // Three right small scenes, three large ones of which two are wrong.
+    fn out_of_sample_judges_each_fold_by_the_other_folds_of_its_own_size() {
+        // Two folds, even and odd places: fold 0 holds 4, 8 (wrong), 10; fold 1 holds 5, 9, 7
+        // (wrong).
         let trials = [
             converged(4, true),
             converged(5, true),
-            converged(6, true),
             converged(8, false),
-            converged(9, false),
+            converged(9, true),
             converged(10, true),
+            converged(7, false),
         ];
         let refs: Vec<&Trial> = trials.iter().collect();
-        let judged = out_of_sample(&refs);
-        // A small trial: the other two small ones, both right: (2 + 1) / (2 + 2).
-        assert_eq!(judged[0].map_probability, 0.75);
-        // A wrong large trial: one right of the other two: (1 + 1) / (2 + 2).
-        assert_eq!(judged[3].map_probability, 0.5);
-        // The right large one: neither of the others right: 1 / 4.
-        assert_eq!(judged[5].map_probability, 0.25);
+        let judged = out_of_sample(&refs, 2);
+        // A small trial of fold 0, by fold 1's one small scene, right: (1 + 1) / (1 + 2).
+        assert_eq!(judged[0].map_probability, 2.0 / 3.0);
+        // A large one of fold 0, by fold 1's two, one right: (1 + 1) / (2 + 2).
+        assert_eq!(judged[2].map_probability, 0.5);
+        // The right and the wrong of one fold meet the same table (one left out at a time,
+        // the wrong 8 would get 3 / 5 and the right 10 get 2 / 5).
+        assert_eq!(judged[4].map_probability, judged[2].map_probability);
+        // One fold: each trial by the others, itself included.
+        assert_eq!(out_of_sample(&refs, 1)[0].map_probability, 3.0 / 4.0);
     }
 }

@@ -138,15 +138,17 @@ impl std::fmt::Display for SceneSize {
 /// Fitted on the tuned seeds, whose scenes the search does best on, a table is overconfident on
 /// the rest; fitted on an earlier build's runs, it was underconfident where this build's search
 /// finds more; the paper's scenes, all right, are left out.
-/// - 3–6 objects: 311 converged (309 right), 84 unsettled (77), 3 poor fits (3), 2 lost (1);
-/// - 7–10 objects: 329 converged (291 right), 58 unsettled (35), 9 poor fits (3), 4 lost (1).
+/// - 3–6 objects: 315 converged (309 right), 81 unsettled (75), 2 poor fits (1), 2 lost (2);
+/// - 7–10 objects: 319 converged (287 right), 68 unsettled (46), 10 poor fits (4), 3 lost (0).
 ///
-/// The small cells are noisy (poor fit and lost rest on 2 to 9 estimates); the sets agree where
-/// the estimates are: fitted on the fourth set alone, the converged entries are 0.982 / 0.886,
-/// on the fifth alone 0.994 / 0.875. Out of sample (each trial judged by a table fitted on the
-/// other 799), the expected calibration error is 0.024 at 3–6 objects and 0.026 at 7–10, and
-/// 305 of the 306 estimates it reports at p ≥ 0.99 are right (`docs/filter.md`).
-pub const RELIABILITY: [[f64; 4]; 2] = [[0.991, 0.942, 0.800, 0.525], [0.883, 0.729, 0.364, 0.437]];
+/// The small cells are noisy (poor fit and lost rest on 2 to 10 estimates); the sets agree where
+/// the estimates are: fitted on the fourth set alone, the converged entries are 0.971 / 0.896,
+/// on the fifth alone 0.980 / 0.896. Out of sample (ten folds, each judged by a table fitted on
+/// the other nine, as `evaluate_filter` reports it), the expected calibration error is
+/// 0.022 at 3–6 objects and 0.044 at 7–10. No estimate is reported at p ≥ 0.99: of the
+/// converged 3–6-object estimates, 6 in 315 were wrong (four with a wholly hidden object the
+/// image cannot place), and the table says so (`docs/filter.md`).
+pub const RELIABILITY: [[f64; 4]; 2] = [[0.978, 0.952, 0.500, 0.834], [0.899, 0.849, 0.417, 0.239]];
 
 /// The smoothed reliability of trials `(size, verdict, MAP probability, right)` per size and
 /// verdict: what [`RELIABILITY`] holds, refitted from an evaluation.
