@@ -9,7 +9,7 @@
 //! less. [`Verdict`] is that evidence, with the scene's size ([`SceneSize`]: the search finds
 //! the truth less often among more objects); [`RELIABILITY`] the share of right estimates per
 //! size and verdict measured on the evaluation (`cargo run --release --example evaluate_filter`, which also
-//! reports the calibration out of sample, each trial judged by a table fitted without it).
+//! reports the calibration out of sample: ten folds, each judged by a table fitted on the others).
 //!
 //! A reported probability is then P(graph) = P(search found the truth | verdict) ×
 //! P(graph | the truth is among the graphs visited); the rest, [`super::Estimate::unlisted`],
