@@ -5,12 +5,11 @@
 
 mod common;
 
-use apf::eval::filter::estimation_setup;
 use apf::filter::{Belief, FactoredBelief, FilterConfig, Likelihood, Model};
 use apf::geometry::GeometryDb;
 use apf::scene::{Pose2, Relation, SceneGraph};
-use apf::sensor::{Camera, KinectNoise};
-use common::{apf, temp};
+use apf::sensor::Camera;
+use common::{apf, kinect_setup, temp};
 
 fn scene(objects: &[(&str, &str, Option<&str>, Relation, Pose2)]) -> SceneGraph {
     let mut scene = SceneGraph::new("table", "table-top");
@@ -67,15 +66,7 @@ fn setup(truth: &SceneGraph, seed: u64) -> (Model, FilterConfig, apf::sensor::De
         seed,
         ..FilterConfig::default()
     };
-    let (model, observation) = estimation_setup(
-        truth,
-        &GeometryDb::bundled(),
-        &Camera::kinect_pr2(),
-        &KinectNoise::default(),
-        &config,
-        seed,
-    )
-    .expect("renders");
+    let (model, observation) = kinect_setup(truth, &config, seed);
     (model, config, observation)
 }
 

@@ -4,7 +4,7 @@
 
 mod common;
 
-use apf::eval::filter::{estimation_setup, trial};
+use apf::eval::filter::trial;
 use apf::filter::known_objects;
 use apf::filter::polish::polish;
 use apf::filter::{
@@ -15,7 +15,7 @@ use apf::render::Renderer;
 use apf::scene::random::RandomScene;
 use apf::scene::{Pose2, Relation, SceneGraph};
 use apf::sensor::{Camera, KinectNoise};
-use common::problem_scene;
+use common::{kinect_setup, problem_scene};
 use rand::SeedableRng;
 
 fn median(mut values: Vec<f64>) -> f64 {
@@ -239,7 +239,6 @@ fn known_objects_of_a_scene_are_its_objects() {
 #[test]
 fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
     let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     let truth = RandomScene {
         objects: 7,
         geometries: vec!["block-6cm".into(), "colgate-box".into()],
@@ -253,15 +252,7 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
         sampled_graphs: 12,
         ..FilterConfig::default()
     };
-    let (model, observation) = estimation_setup(
-        &truth,
-        &database,
-        &camera,
-        &KinectNoise::default(),
-        &config,
-        4,
-    )
-    .expect("renders");
+    let (model, observation) = kinect_setup(&truth, &config, 4);
     let mut belief = Belief::new(model, config, observation).expect("belief");
     assert!(
         belief.is_sampled(),
@@ -314,8 +305,6 @@ fn past_the_enumeration_budget_graphs_are_sampled_by_mcmc_and_measured_once() {
 /// step the box alone, the can held where it stands, and climb to the truth.
 #[test]
 fn the_polish_slides_a_support_out_from_under_what_it_carries() {
-    let database = GeometryDb::bundled();
-    let camera = Camera::kinect_pr2();
     let config = FilterConfig::default();
     let mut truth = SceneGraph::new("table", "table-top");
     truth.add_robot("pr2").expect("fresh");
@@ -338,15 +327,7 @@ fn the_polish_slides_a_support_out_from_under_what_it_carries() {
             Pose2::new(-0.04, 0.0, 0.0),
         )
         .expect("fresh");
-    let (model, observation) = estimation_setup(
-        &truth,
-        &database,
-        &camera,
-        &KinectNoise::default(),
-        &config,
-        7,
-    )
-    .expect("set up");
+    let (model, observation) = kinect_setup(&truth, &config, 7);
     let likelihood =
         Likelihood::new(config.likelihood, observation, &model.renderer).expect("likelihood");
     let structure = structure_of(&truth, &model.objects, &model.robots);

@@ -76,3 +76,22 @@ pub fn kinect_frame(problem: &str, name: &str, seed: u64) -> std::path::PathBuf 
     assert_eq!(code, 0, "{stderr}");
     path
 }
+
+/// The filter's model of `truth` and a simulated Kinect observation of it (noise drawn from
+/// `seed`), with the bundled geometries and the PR2's Kinect: the setup the filter tests share.
+#[allow(dead_code)]
+pub fn kinect_setup(
+    truth: &apf::scene::SceneGraph,
+    config: &apf::filter::FilterConfig,
+    seed: u64,
+) -> (apf::filter::Model, apf::sensor::DepthImage) {
+    apf::eval::filter::estimation_setup(
+        truth,
+        &apf::geometry::GeometryDb::bundled(),
+        &apf::sensor::Camera::kinect_pr2(),
+        &apf::sensor::KinectNoise::default(),
+        config,
+        seed,
+    )
+    .expect("the scene renders")
+}
