@@ -107,11 +107,11 @@ pub fn polish(
     particle.log_likelihood = score(&particle.poses);
 }
 
-/// Object `i`, with what it carries (or, when `alone`, by itself: what rests on it directly keeps
-/// its place in the world, as far as its support allows), stepped by ±`step` in x and y and
-/// (where it has one, and `turn` is not 0) ±`turn` in yaw, each step that raises the
-/// likelihood kept; whether one did. The other objects do not move, so they are drawn once, as the base the moving ones are drawn and
-/// scored over ([`crate::render::Renderer::render_over`]): a step costs the moving objects'
+/// Object `i`, with what it carries (or, when `alone`, by itself: what rests on it directly
+/// keeps its place in the world, as far as its support allows), stepped by ±`step` in x and y
+/// and (where it has one, and `turn` is not 0) ±`turn` in yaw, each step that raises the
+/// likelihood kept; whether one did. The other objects do not move, so they are drawn once, as
+/// the base the moving ones are drawn and scored over ([`crate::render::Renderer::render_over`]): a step costs the moving objects'
 /// pixels, not the scene's.
 fn step_object(
     model: &Model,

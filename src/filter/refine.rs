@@ -29,6 +29,7 @@ use nalgebra::{Isometry3, Point3};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
+use std::collections::HashSet;
 
 /// Neighbours entering the belief at most per search.
 const ENTRANTS: usize = 3;
@@ -138,13 +139,9 @@ impl Search<'_> {
         // them moves decides where its search starts (the block that stands where the image
         // shows a box's top, not the first block), so each labelling's start was scored and
         // the class's best goes on.
-        let mut classes: Vec<ClassKey> = Vec::new();
-        started.retain(|(candidate, _, _)| {
-            let class = candidate.class_key(&self.model.objects);
-            let fresh = !classes.contains(&class);
-            classes.push(class);
-            fresh
-        });
+        let mut classes: HashSet<ClassKey> = HashSet::new();
+        started
+            .retain(|(candidate, _, _)| classes.insert(candidate.class_key(&self.model.objects)));
         started.truncate(SEARCHED);
         // Compared as tempered log-posteriors: what the prior adds, in likelihood units.
         let odds = |s: &Structure| (s.log_prior() - from.log_prior()) * temperature;
